@@ -1,14 +1,18 @@
 """Scans per second for reading and projecting real scans (the foundation issue's benchmark).
 
-Compares the dataset SDK's per-call conversion (`radar.sdk_radar_polar_to_cartesian`, as published: it rebuilds its
-grid and converts the whole scan on every call) with `CartesianProjector` (grid built once).
+Compares the dataset SDK's per-call conversion (`testing.sdk_radar_polar_to_cartesian`, as published:
+it rebuilds its grid and converts the whole scan on every call) with `CartesianProjector` (grid built once).
 """
 import time, sys
 import numpy as np, cv2
-from radar_unsup_pr.radar import shared_data, load_scan, polar_to_cartesian, CartesianProjector, sdk_radar_polar_to_cartesian
+from radar_unsup_pr.core import shared_data
+from radar_unsup_pr.radar import load_scan, polar_to_cartesian, CartesianProjector
+from radar_unsup_pr.testing import sdk_radar_polar_to_cartesian
 
 def rate(fn, n, reps):
-    fn(); best = np.inf
+    "Calls of `fn` (each handling `n` scans) per second: the best of 3 runs of `reps` calls."
+    fn()
+    best = np.inf
     for _ in range(3):
         t = time.perf_counter()
         for _ in range(reps): fn()
@@ -17,7 +21,9 @@ def rate(fn, n, reps):
 
 def main():
     data = shared_data()
-    if data is None: print("skip: ../shared/data is absent"); return
+    if data is None:
+        print("skip: ../shared/data is absent")
+        return
     files = sorted((data/'oxford-sample').glob('*/radar/*.png'))
     scans = [load_scan(f) for f in files]
     s = scans[0]
@@ -25,15 +31,20 @@ def main():
     proj = CartesianProjector(s.azimuths, s.resolution)
     batch = np.stack([x.power for x in scans if x.power.shape == s.power.shape])
     rows = [("load_scan (PNG decode + parse)", rate(lambda: [load_scan(f) for f in files], len(files), 3)),
-            ("SDK radar_polar_to_cartesian, per call (float scan)", rate(lambda: sdk_radar_polar_to_cartesian(s.azimuths, fft, s.resolution, 0.5, 256), 1, 30)),
-            ("polar_to_cartesian, per call (uint8 scan)", rate(lambda: polar_to_cartesian(s.azimuths, s.power, s.resolution), 1, 30)),
+            ("SDK radar_polar_to_cartesian, per call (float scan)",
+             rate(lambda: sdk_radar_polar_to_cartesian(s.azimuths, fft, s.resolution, 0.5, 256), 1, 30)),
+            ("polar_to_cartesian, per call (uint8 scan)",
+             rate(lambda: polar_to_cartesian(s.azimuths, s.power, s.resolution), 1, 30)),
             ("CartesianProjector, single scan", rate(lambda: proj(s.power), 1, 200)),
             (f"CartesianProjector, batch of {len(batch)}", rate(lambda: proj(batch), len(batch), 30))]
     sdk = rows[1][1]
-    print(f"{f'operation (real scans, 256 x 256 at 0.5 m/px, OpenCV threads: {cv2.getNumThreads()})':66s} {'scans/s':>10s} {'vs SDK':>8s}")
+    title = f'operation (real scans, 256 x 256 at 0.5 m/px, OpenCV threads: {cv2.getNumThreads()})'
+    print(f"{title:66s} {'scans/s':>10s} {'vs SDK':>8s}")
     for name, r in rows: print(f"{name:66s} {r:10.1f} {r / sdk:7.1f}x")
 
 if __name__ == '__main__':
     default = cv2.getNumThreads()
     for n in (1, default):      # one thread, then OpenCV's default (every core)
-        cv2.setNumThreads(n); main(); print()
+        cv2.setNumThreads(n)
+        main()
+        print()

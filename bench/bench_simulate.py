@@ -4,7 +4,9 @@ from pathlib import Path
 import numpy as np
 from radar_unsup_pr.radar import save_scan
 from radar_unsup_pr.world import WorldConfig, make_world
-from radar_unsup_pr.simulate import SensorConfig, DriveConfig, plan_world, render_foray_scan, simulate_world
+from radar_unsup_pr.fmcw import SensorConfig
+from radar_unsup_pr.drive import DriveConfig
+from radar_unsup_pr.simulate import plan_world, render_foray_scan, simulate_world
 
 def scans_per_s(n=60):
     w = make_world(WorldConfig(), seed=0); s = SensorConfig()

@@ -10,8 +10,9 @@ import argparse, os, sys, tempfile, time
 from pathlib import Path
 import numpy as np
 import torch
-from radar_unsup_pr.cache import write_toy_foray
-from radar_unsup_pr.train import make_config, build_caches, make_sampler, make_model
+from radar_unsup_pr.testing import write_toy_foray
+from radar_unsup_pr.train import make_config, build_caches, make_sampler
+from radar_unsup_pr.model import build_encoder
 from radar_unsup_pr.sampling import load_batch
 from radar_unsup_pr.loss import isif_loss
 
@@ -20,7 +21,8 @@ def pipeline_rate(sampler, caches, device, n_batches):
     "Samples (images) per second of sampler.batch + load_batch alone."
     n, t = 0, time.perf_counter()
     for k in range(n_batches):
-        x = load_batch(caches, sampler.batch(0, k % sampler.steps_per_epoch), device); n += len(x)
+        x = load_batch(caches, sampler.batch(0, k % sampler.steps_per_epoch), device)
+        n += len(x)
     if device.type == 'cuda': torch.cuda.synchronize()
     return n / (time.perf_counter() - t)
 
@@ -28,18 +30,23 @@ def pipeline_rate(sampler, caches, device, n_batches):
 def train_rate(cfg, sampler, caches, device, steps, amp):
     "Images per second of forward + loss + backward + Adam step, on batches prepared beforehand."
     torch.manual_seed(0)
-    model = make_model(cfg).to(device)
+    model = build_encoder(cfg.dim, cfg.channel_div, cfg.pool, cfg.head_bn, cfg.pretrained).to(device)
     if amp: model = model.to(memory_format=torch.channels_last)
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
     xs = [load_batch(caches, sampler.batch(0, k % sampler.steps_per_epoch), device) for k in range(min(steps + 1, 8))]
     if amp: xs = [x.contiguous(memory_format=torch.channels_last) for x in xs]
     def step(x):
         with torch.autocast('cuda', dtype=torch.bfloat16, enabled=amp): z = model(x)
-        loss = isif_loss(z, cfg.temperature); opt.zero_grad(set_to_none=True); loss.backward(); opt.step()
+        loss = isif_loss(z, cfg.temperature)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
     step(xs[0])                                                  # warm-up
     if device.type == 'cuda': torch.cuda.synchronize()
     n, t = 0, time.perf_counter()
-    for k in range(steps): step(xs[(k + 1) % len(xs)]); n += len(xs[0])
+    for k in range(steps):
+        step(xs[(k + 1) % len(xs)])
+        n += len(xs[0])
     if device.type == 'cuda': torch.cuda.synchronize()
     return n / (time.perf_counter() - t)
 
@@ -65,11 +72,13 @@ def main(argv=None):
     for profile, steps, batch in (('quick', a.quick_steps, None), ('paper', a.paper_steps, a.paper_cpu_batch)):
         over = dict(cache_dir=str(tmp/'cache'), device='cpu') | ({'batch_size': batch} if batch else {})
         cfg = make_config(tmp/'data', 'vTR2', profile, **over)
-        t = time.perf_counter(); forays, caches = build_caches(cfg, progress=False); t_cache = time.perf_counter() - t
+        t = time.perf_counter()
+        forays, caches = build_caches(cfg, progress=False)
+        t_cache = time.perf_counter() - t
         s = make_sampler(cfg, forays, caches)
         pipe = pipeline_rate(s, caches, cpu, 20)
         tr = train_rate(cfg, s, caches, cpu, steps, amp=False)
-        rows.append((f"CPU {profile} ({cfg.cart_width}px, VGG-19/{cfg.width}, vTR2 B={cfg.batch_size})", tr, pipe,
+        rows.append((f"CPU {profile} ({cfg.geometry.cart_width}px, VGG-19/{cfg.channel_div}, vTR2 B={cfg.batch_size})", tr, pipe,
                      f"cache build {1e3 * t_cache / sum(map(len, caches)):.1f} ms/scan"))
     if torch.cuda.is_available():
         gpu = torch.device('cuda')
@@ -88,7 +97,9 @@ def main(argv=None):
     for name, tr, pipe, note in rows:
         print(f"{name:<{w}}  {tr:>11.1f}  {pipe:>14.0f}  {pipe / tr:>6.1f}  {note}")
     bad = [r[0] for r in rows if r[2] < 5 * r[1]]
-    if bad: print(f"# FAIL: the pipeline delivers < 5x what training consumes for: {', '.join(bad)}"); return 1
+    if bad:
+        print(f"# FAIL: the pipeline delivers < 5x what training consumes for: {', '.join(bad)}")
+        return 1
     print("# pipeline >= 5x training everywhere")
     return 0
 

@@ -5,12 +5,13 @@
 # %% auto #0
 __all__ = ['isif_loss']
 
-# %% ../nbs/12_loss.ipynb #1b529913
+# %% ../nbs/12_loss.ipynb #52d89733
 import math
 import torch
 import torch.nn.functional as F
+from .core import RadarError
 
-# %% ../nbs/12_loss.ipynb #6f077451
+# %% ../nbs/12_loss.ipynb #f8d9492f
 def _lse_excluding(s:torch.Tensor, # (N, N) logits s_ik
                   ) -> tuple[torch.Tensor, torch.Tensor]:
     "`lse_{k != i} s_ik` (N,) and `lse_{k not in {i, j}} s_ik` (N, N), exactly, by masking."
@@ -23,16 +24,17 @@ def _lse_excluding(s:torch.Tensor, # (N, N) logits s_ik
     lse_ij = torch.logsumexp(si[:, None, :].masked_fill(drop_j, neg), dim=2)  # (i, j)
     return lse_i, lse_ij
 
-# %% ../nbs/12_loss.ipynb #70b48a57
+# %% ../nbs/12_loss.ipynb #1eeb5623
 def isif_loss(features:torch.Tensor, # (2B, D) L2-normalised embeddings: [first views; second views]
               temperature:float=0.1, # softmax temperature t
              ) -> torch.Tensor:      # scalar float32 loss
     "Invariant-and-spreading instance loss of Ye et al. 2019; row i's partner is row (i+B) mod 2B."
     if features.ndim != 2 or features.shape[0] % 2 or features.shape[0] < 2:
-        raise ValueError(f"isif_loss: features must be (2B, D) with B >= 1, got {tuple(features.shape)}")
-    if not temperature > 0: raise ValueError(f"isif_loss: temperature must be > 0, got {temperature}")
+        raise RadarError(f"isif_loss: features must be (2B, D) with B >= 1, got {tuple(features.shape)}")
+    if not temperature > 0: raise RadarError(f"isif_loss: temperature must be > 0, got {temperature}")
     f = features.float()                                          # bf16 in, float32 maths
-    n = f.shape[0]; b = n // 2
+    n = f.shape[0]
+    b = n // 2
     s = f @ f.T / temperature
     lse_i, lse_ij = _lse_excluding(s)
     idx = torch.arange(n, device=f.device)
@@ -40,5 +42,8 @@ def isif_loss(features:torch.Tensor, # (2B, D) L2-normalised embeddings: [first 
     log_pos = s[idx, partner] - lse_i                             # log P_i,p(i)
     log_not = lse_ij - lse_i[:, None]                             # log(1 - P_ij)
     keep = torch.ones(n, n, dtype=torch.bool, device=f.device)
-    keep[idx, idx] = False; keep[idx, partner] = False
+    keep[idx, idx] = False
+    keep[idx, partner] = False
     return -(log_pos.sum() + log_not[keep].sum()) / n
+
+

@@ -1,19 +1,18 @@
-"""rupr_evaluate end to end on tiny synthetic forays, and the bad inputs of the evaluation protocol."""
-import json, subprocess, sys, warnings
-from dataclasses import asdict
+"""rupr_evaluate end to end on tiny synthetic forays, and the bad inputs of its command line."""
+import json, subprocess, sys
 from pathlib import Path
 import numpy as np
 import pytest
 import torch
 
-from radar_unsup_pr.radar import RadarError, load_scan, save_scan, spin
-from radar_unsup_pr.cache import write_toy_foray
+from radar_unsup_pr.radar import load_scan, save_scan, spin
+from radar_unsup_pr.testing import write_toy_foray
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.poses import INS_COLUMNS
-from radar_unsup_pr.embed import Embeddings, load_embeddings
-from radar_unsup_pr.metrics import (recall_at_n, recall_at_precision, f_scores, pr_curve, place_metrics,
-                                    UndefinedRecallWarning)
-from radar_unsup_pr.database import PlaceDatabase
+from radar_unsup_pr.embed import load_embeddings
+from radar_unsup_pr.cache import ImageGeometry
+from radar_unsup_pr.model import build_encoder, encoder_checkpoint
+from radar_unsup_pr.metrics import recall_at_n
 from radar_unsup_pr.evaluate import main
 
 N = 24  # scans per toy foray: 1 m apart (4 m/s at 4 Hz)
@@ -45,12 +44,10 @@ def forays(tmp_path_factory):
 
 @pytest.fixture(scope='module')
 def checkpoint(tmp_path_factory):
-    "A checkpoint in radar_unsup_pr.train's format (an untrained, narrow encoder: the file format is what is tested)."
-    from radar_unsup_pr.train import TrainConfig, make_model
+    "A checkpoint in radar_unsup_pr.model's format (an untrained, narrow encoder: the file format is what is tested)."
     run = tmp_path_factory.mktemp('run')
-    cfg = TrainConfig(name='quick', cart_width=64, cart_resolution=1.0, width=16)
     torch.manual_seed(0)
-    torch.save(dict(model=make_model(cfg).state_dict(), config=asdict(cfg)), run/'checkpoint.pt')
+    torch.save(encoder_checkpoint(build_encoder(channel_div=16), ImageGeometry(64, 1.0)), run/'checkpoint.pt')
     return run
 
 
@@ -147,66 +144,8 @@ def test_cli_missing_foray(forays, tmp_path, capsys):
     assert 'nowhere: no such foray folder' in capsys.readouterr().err
 
 
-# ---- the metrics' bad inputs -------------------------------------------------------------------
-
-@pytest.fixture
-def toy():
-    rng = np.random.default_rng(0)
-    xy = np.stack([np.arange(30.) * 2, np.zeros(30)], 1)
-    return rng.normal(size=(30, 8)), xy
-
-
-ALL = [recall_at_n, recall_at_precision, f_scores, pr_curve, lambda *a, **k: place_metrics(*a, **k)[0]]
-
-
-@pytest.mark.parametrize('fn', ALL)
-def test_lengths_differ(toy, fn):
-    e, xy = toy
-    with pytest.raises(RadarError, match='query_emb has 30 rows but query_xy has 29'): fn(e, e, xy[:-1], xy)
-    with pytest.raises(RadarError, match='db_emb has 29 rows but db_xy has 30'): fn(e, e[:-1], xy, xy)
-
-
-@pytest.mark.parametrize('fn', ALL)
-def test_nan_embeddings(toy, fn):
-    e, xy = toy
-    bad = e.copy(); bad[3, 2] = np.nan
-    with pytest.raises(RadarError, match='query_emb: 1 rows contain NaN'): fn(bad, e, xy, xy)
-    with pytest.raises(RadarError, match='db_emb: 1 rows contain NaN'): fn(e, bad, xy, xy)
-    with pytest.raises(RadarError, match='NaN'): Embeddings(bad, np.arange(30), xy)
-    nan_xy = xy.copy(); nan_xy[0] = np.nan
-    with pytest.raises(RadarError, match='query_xy: 1 rows contain NaN'): fn(e, e, nan_xy, xy)
-
-
-@pytest.mark.parametrize('fn', ALL)
-def test_empty_database(toy, fn):
-    e, xy = toy
-    with pytest.raises(RadarError, match='the database is empty'): fn(e, e[:0], xy, xy[:0])
-    with pytest.raises(RadarError, match='the database is empty'): PlaceDatabase(e[:0], np.arange(0), xy[:0])
-
-
-def test_bad_radii(toy):
-    e, xy = toy
-    for r in (0, -1.0, float('nan')):
-        with pytest.raises(RadarError, match='radius must be a positive'): recall_at_n(e, e, xy, xy, radius=r)
-        with pytest.raises(RadarError, match='pos_radius must be a positive'): recall_at_precision(e, e, xy, xy, pos_radius=r)
-    for fn in (recall_at_precision, f_scores, pr_curve):
-        with pytest.raises(RadarError, match=r'neg_radius \(10\) must be >= pos_radius \(25\)'): fn(e, e, xy, xy, pos_radius=25, neg_radius=10)
-    with pytest.raises(RadarError, match='neg_radius'): place_metrics(e, e, xy, xy, pos_radius=25, neg_radius=10)
-
-
-def test_query_never_within_radius(toy):
-    e, xy = toy
-    with pytest.warns(UndefinedRecallWarning, match='Recall@N is undefined'):
-        r = recall_at_n(e, e, xy + 1e4, xy)
-    assert all(np.isnan(v) for v in r.values()) and r.n_left_out == 30 and r.n_queries == 0
-    with pytest.warns(UndefinedRecallWarning, match='Recall@P is undefined'):
-        assert all(np.isnan(v) for v in recall_at_precision(e, e, xy + 1e4, xy).values())
-    with pytest.warns(UndefinedRecallWarning):
-        assert all(np.isnan(v) for v in f_scores(e, e, xy + 1e4, xy).values())
-    with pytest.warns(UndefinedRecallWarning):
-        res, _ = place_metrics(e, e, xy + 1e4, xy)
-    assert np.isnan(res['recall_at_n'][1]) and res['n_left_out'] == 30
-
+# The metrics' bad inputs (lengths, NaN, an empty database, radii, no query within the radius) are tested
+# once, for every metric, in nbs/15_metrics.ipynb ("The same bad inputs refused by every metric").
 
 def test_recall_against_brute_force():
     rng = np.random.default_rng(1)
@@ -222,7 +161,7 @@ def test_recall_against_brute_force():
 
 def test_cli_real_scans(tmp_path):
     "The 8 real Oxford scans (with their GPS) through the whole pipeline, against themselves."
-    from radar_unsup_pr.radar import shared_data
+    from radar_unsup_pr.core import shared_data
     root = shared_data(Path(__file__).parent)
     sample = None if root is None else root/'oxford-sample'/'2019-01-10-14-36-48-radar-oxford-10k-partial'
     if sample is None or not sample.is_dir(): pytest.skip('no shared data (../shared/data)')

@@ -2,7 +2,7 @@
 import json, os, signal, subprocess, sys, time
 from pathlib import Path
 import numpy as np, cv2, pytest
-from radar_unsup_pr.radar import RadarError
+from radar_unsup_pr.core import RadarError
 from radar_unsup_pr.forays import Foray, find_forays
 from radar_unsup_pr.simulate import main, read_trajectory
 

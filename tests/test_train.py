@@ -4,13 +4,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from radar_unsup_pr.radar import RadarError
-from radar_unsup_pr.cache import write_toy_foray
+from radar_unsup_pr.core import RadarError
+from radar_unsup_pr.cache import ImageGeometry
+from radar_unsup_pr.testing import write_toy_foray
 import radar_unsup_pr.train as T
-from radar_unsup_pr.train import train, load_checkpoint
+from radar_unsup_pr.train import train_variant
+from radar_unsup_pr.model import load_encoder, read_checkpoint
 
 ROOT = Path(__file__).resolve().parents[1]
-TINY = dict(cart_width=32, cart_resolution=2.0, width=8, batch_size=4, threads=1, log_every=2, prefetch=2)
+TINY = dict(cart_width=32, cart_resolution=2.0, channel_div=8, batch_size=4, threads=1, log_every=2,
+            prefetch=2)
 
 
 @pytest.fixture(scope='module')
@@ -23,29 +26,38 @@ def data(tmp_path_factory):
 def tiny(tmp_path, **kw): return TINY | dict(cache_dir=str(tmp_path/'cache'), progress=False) | kw
 
 
+def tiny_config(d, variant, tmp_path):
+    return T.make_config(d, variant, **{k: v for k, v in tiny(tmp_path).items() if k != 'progress'})
+
+
 def run_cli(*args, torchrun=False, env=None):
-    cmd = ([str(Path(sys.executable).parent/'torchrun'), '--standalone', '--nproc_per_node', '2', '-m', 'radar_unsup_pr.train']
+    torchrun_cmd = [str(Path(sys.executable).parent/'torchrun'), '--standalone', '--nproc_per_node', '2']
+    cmd = (torchrun_cmd + ['-m', 'radar_unsup_pr.train']
            if torchrun else [sys.executable, '-m', 'radar_unsup_pr.train'])
     e = os.environ | {'OMP_NUM_THREADS': '1', 'PYTHONPATH': str(ROOT)} | (env or {})
-    return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True, timeout=300, env=e, cwd=ROOT)
+    return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True, timeout=300, env=e,
+                          cwd=ROOT)
 
 
 def test_torchrun_two_gloo_ranks(data, tmp_path):
     sets = sum((['--set', f'{k}={v}'] for k, v in (TINY | dict(cache_dir=tmp_path/'cache')).items()), [])
-    r = run_cli(data, '--variant', 'vTR2', '--out', tmp_path/'ddp', '--steps', '4', '--no-progress', *sets, torchrun=True)
+    r = run_cli(data, '--variant', 'vTR2', '--out', tmp_path/'ddp', '--steps', '4', '--no-progress', *sets,
+                torchrun=True)
     assert r.returncode == 0, r.stdout + r.stderr
     info = json.loads((tmp_path/'ddp'/'config.json').read_text())['run']
     assert info['world_size'] == 2
     assert (tmp_path/'ddp'/'DONE').exists()
     rows = (tmp_path/'ddp'/'metrics.csv').read_text().splitlines()
     assert rows[0].startswith('epoch') and len(rows) == 1 + 2          # log_every=2, 4 steps; rank 0 only
-    model, cfg = load_checkpoint(tmp_path/'ddp')
-    assert cfg.variant == 'vTR2' and not any(k.startswith('module.') for k in model.state_dict())
+    model, geometry = load_encoder(tmp_path/'ddp', 'cpu')
+    assert read_checkpoint(tmp_path/'ddp')['config']['variant'] == 'vTR2'
+    assert geometry == ImageGeometry(32, 2.0) and model.channel_div == 8
+    assert not any(k.startswith('module.') for k in model.state_dict())
     assert r.stdout.count('rupr_train: finished') == 1                   # only rank 0 reports
 
 
 def test_ranks_draw_different_instances(data, tmp_path):
-    forays, caches = T.build_caches(T.make_config(data, 'vTR', **{k: v for k, v in tiny(tmp_path).items() if k != 'progress'}), progress=False)
+    forays, caches = T.build_caches(tiny_config(data, 'vTR', tmp_path), progress=False)
     cfg = T.make_config(data, 'vTR', batch_size=4)
     s0, s1 = (T.make_sampler(cfg, forays, caches, T.Dist(rank=r, world=2)) for r in (0, 1))
     b0, b1 = s0.batch(0, 0), s1.batch(0, 0)
@@ -54,20 +66,22 @@ def test_ranks_draw_different_instances(data, tmp_path):
 
 
 def test_resume_equals_straight(data, tmp_path):
-    a = train(data, 'vTR2', out=tmp_path/'a', epochs=2, **tiny(tmp_path))
-    train(data, 'vTR2', out=tmp_path/'b', epochs=1, **tiny(tmp_path))
+    a = train_variant(data, 'vTR2', out=tmp_path/'a', epochs=2, **tiny(tmp_path))
+    train_variant(data, 'vTR2', out=tmp_path/'b', epochs=1, **tiny(tmp_path))
     assert not (tmp_path/'b'/'DONE').read_text() == ''
-    b = train(data, 'vTR2', out=tmp_path/'b', epochs=2, resume=True, **tiny(tmp_path))
+    b = train_variant(data, 'vTR2', out=tmp_path/'b', epochs=2, resume=True, **tiny(tmp_path))
     assert a['global_step'] == b['global_step'] > 0
-    wa, wb = load_checkpoint(tmp_path/'a')[0].state_dict(), load_checkpoint(tmp_path/'b')[0].state_dict()
+    wa = load_encoder(tmp_path/'a', 'cpu')[0].state_dict()
+    wb = load_encoder(tmp_path/'b', 'cpu')[0].state_dict()
     for k in wa: torch.testing.assert_close(wa[k], wb[k], rtol=1e-5, atol=1e-6)
-    assert train(data, 'vTR2', out=tmp_path/'b', epochs=2, resume=True, **tiny(tmp_path)).get('skipped')
+    again = train_variant(data, 'vTR2', out=tmp_path/'b', epochs=2, resume=True, **tiny(tmp_path))
+    assert again.get('skipped')
 
 
 def test_steps_cap_then_resume(data, tmp_path):
-    r = train(data, 'vT', out=tmp_path/'s', steps=3, **tiny(tmp_path))
+    r = train_variant(data, 'vT', out=tmp_path/'s', steps=3, **tiny(tmp_path))
     assert r['global_step'] == 3
-    r = train(data, 'vT', out=tmp_path/'s', steps=5, resume=True, **tiny(tmp_path))
+    r = train_variant(data, 'vT', out=tmp_path/'s', steps=5, resume=True, **tiny(tmp_path))
     assert r['global_step'] == 5 and not r.get('skipped')
 
 
@@ -82,15 +96,16 @@ def test_no_pose_files(data, tmp_path, monkeypatch):
     import radar_unsup_pr.forays as F
     def boom(self): raise AssertionError('the training path read poses')
     monkeypatch.setattr(F.Foray, 'poses', property(boom))
-    r = train(d, 'vTR2', out=tmp_path/'run', steps=3, **tiny(tmp_path))
+    r = train_variant(d, 'vTR2', out=tmp_path/'run', steps=3, **tiny(tmp_path))
     assert r['global_step'] == 3 and (tmp_path/'run'/'DONE').exists()
 
 
 def test_short_foray(tmp_path):
     write_toy_foray(tmp_path/'short'/'s', n=20)                           # 4.75 s < 6 s
     with pytest.raises(RadarError, match='needs scans 6 s apart'):
-        train(tmp_path/'short', 'vTR2', out=tmp_path/'run', steps=2, **tiny(tmp_path))
-    r = run_cli(tmp_path/'short', '--variant', 'vTR2', '--out', tmp_path/'cli', '--set', f'cache_dir={tmp_path/"cache"}', '--no-progress')
+        train_variant(tmp_path/'short', 'vTR2', out=tmp_path/'run', steps=2, **tiny(tmp_path))
+    r = run_cli(tmp_path/'short', '--variant', 'vTR2', '--out', tmp_path/'cli',
+                '--set', f'cache_dir={tmp_path/"cache"}', '--no-progress')
     assert r.returncode == 2 and 'needs scans 6 s apart' in r.stderr and 'Traceback' not in r.stderr
 
 
@@ -98,28 +113,28 @@ def test_missing_scans(data, tmp_path):
     d = tmp_path/'m'; shutil.copytree(data/'toy0', d/'toy0')
     sorted((d/'toy0'/'radar').glob('*.png'))[10].unlink()
     with pytest.raises(RadarError, match='missing'):
-        train(d, 'vTR2', out=tmp_path/'run', steps=2, **tiny(tmp_path))
+        train_variant(d, 'vTR2', out=tmp_path/'run', steps=2, **tiny(tmp_path))
 
 
 def test_corrupt_scan_is_skipped(data, tmp_path):
     d = tmp_path/'c'; shutil.copytree(data/'toy0', d/'toy0')
     bad = sorted((d/'toy0'/'radar').glob('*.png'))[7]; bad.write_bytes(bad.read_bytes()[:300])
     with pytest.warns(UserWarning, match='skipped 1 corrupt'):
-        r = train(d, 'vTR2', out=tmp_path/'run', steps=4, **tiny(tmp_path))
+        r = train_variant(d, 'vTR2', out=tmp_path/'run', steps=4, **tiny(tmp_path))
     assert r['global_step'] == 4
-    s = T.make_sampler(T.make_config(d, 'vTR2', **{k: v for k, v in tiny(tmp_path).items() if k != 'progress'}),
-                       *T.build_caches(T.make_config(d, 'vTR2', **{k: v for k, v in tiny(tmp_path).items() if k != 'progress'}), progress=False))
+    cfg = tiny_config(d, 'vTR2', tmp_path)
+    s = T.make_sampler(cfg, *T.build_caches(cfg, progress=False))
     drawn = {int(x) for e in range(2) for k in range(s.steps_per_epoch) for x in s.batch(e, k).scan}
     assert 7 not in drawn
 
 
 def test_nan_loss_keeps_last_checkpoint(data, tmp_path, monkeypatch):
-    train(data, 'vTR', out=tmp_path/'run', epochs=1, **tiny(tmp_path))
+    train_variant(data, 'vTR', out=tmp_path/'run', epochs=1, **tiny(tmp_path))
     before = (tmp_path/'run'/'checkpoint.pt').read_bytes()
     real = T.isif_loss
     monkeypatch.setattr(T, 'isif_loss', lambda z, t: real(z, t) * float('nan'))
     with pytest.raises(RadarError, match='loss became nan.*last good checkpoint stays'):
-        train(data, 'vTR', out=tmp_path/'run', epochs=2, resume=True, **tiny(tmp_path))
+        train_variant(data, 'vTR', out=tmp_path/'run', epochs=2, resume=True, **tiny(tmp_path))
     assert (tmp_path/'run'/'checkpoint.pt').read_bytes() == before
     assert not list((tmp_path/'run').glob('*.tmp*'))
 
@@ -134,8 +149,18 @@ def test_cli_bad_names(data, tmp_path, args, msg):
 
 def test_cli_trains_and_reports(data, tmp_path):
     sets = sum((['--set', f'{k}={v}'] for k, v in (TINY | dict(cache_dir=tmp_path/'cache')).items()), [])
-    r = run_cli(data, '--variant', 'vR', '--profile', 'quick', '--out', tmp_path/'run', '--steps', '2', '--no-progress', *sets)
+    args = ('--variant', 'vR', '--profile', 'quick', '--out', tmp_path/'run', '--steps', '2', '--no-progress',
+            *sets)
+    r = run_cli(data, *args)
     assert r.returncode == 0, r.stderr
     assert 'finished: 2 steps' in r.stdout
-    r = run_cli(data, '--variant', 'vR', '--profile', 'quick', '--out', tmp_path/'run', '--steps', '2', '--resume', '--no-progress', *sets)
+    r = run_cli(data, *args, '--resume')
     assert r.returncode == 0 and 'already finished' in r.stdout, r.stdout + r.stderr
+
+
+def test_checkpoint_holds_encoder_and_geometry(data, tmp_path):
+    train_variant(data, 'vT', out=tmp_path/'run', steps=2, **tiny(tmp_path, cart_resolution=1.0, n_azimuths=200))
+    ck = read_checkpoint(tmp_path/'run')
+    assert {'encoder', 'geometry', 'model', 'optimizer', 'config', 'rng', 'sampler'} <= set(ck)
+    assert ck['geometry'] == ImageGeometry(32, 1.0, n_azimuths=200).to_dict()
+    assert ck['encoder'] == dict(dim=128, channel_div=8, rgb=False, pool='avg', head_bn=True)
