@@ -4,7 +4,7 @@
 
 # %% ../nbs/09_cache.ipynb #684ddada
 from __future__ import annotations
-import hashlib, json, os, shutil, tempfile, warnings
+import hashlib, json, os, shutil, tempfile, time, warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, asdict, fields
 from pathlib import Path
@@ -18,7 +18,23 @@ from .core import RadarError
 from .radar import RadarScan, CartesianProjector
 
 # %% auto #0
-__all__ = ['ImageGeometry', 'cut_bins', 'uniform_rows', 'resample_scan', 'default_cache_dir', 'ForayCache']
+__all__ = ['check_image_fields', 'ImageGeometry', 'cut_bins', 'uniform_rows', 'resample_scan', 'default_cache_dir', 'ForayCache',
+           'remove_stale_builds']
+
+# %% ../nbs/09_cache.ipynb #fddb2f0a
+def _whole(v, least:int) -> bool:
+    "Whether `v` is a whole number >= `least` (not a bool)."
+    return (isinstance(v, (int, float, np.number)) and not isinstance(v, (bool, np.bool_)) and np.isfinite(v)
+            and float(v).is_integer() and v >= least)
+
+def check_image_fields(cart_width, cart_resolution, n_azimuths):
+    "A `RadarError` naming each of the image's width, resolution and azimuths that is out of range."
+    res_ok = isinstance(cart_resolution, (int, float, np.number)) and np.isfinite(cart_resolution) \
+        and cart_resolution > 0
+    bad = [] if _whole(cart_width, 1) else [f"cart_width={cart_width!r} (must be an integer >= 1)"]
+    if not res_ok: bad.append(f"cart_resolution={cart_resolution!r} (must be a finite number of metres > 0)")
+    if not _whole(n_azimuths, 2): bad.append(f"n_azimuths={n_azimuths!r} (must be an integer >= 2)")
+    if bad: raise RadarError(f"bad image geometry: {'; '.join(bad)}")
 
 # %% ../nbs/09_cache.ipynb #2e8bee34
 @dataclass(frozen=True)
@@ -31,6 +47,7 @@ class ImageGeometry:
     n_azimuths: int = 400            # rows of the uniform azimuth grid 2 pi i / A
 
     def __post_init__(self):
+        check_image_fields(self.cart_width, self.cart_resolution, self.n_azimuths)
         bin_size = self.cart_resolution / 2 if self.bin_size is None else float(self.bin_size)
         max_range = self.max_range
         if max_range is None: max_range = self.cart_width * self.cart_resolution / np.sqrt(2) + 2 * bin_size
@@ -165,29 +182,32 @@ class ForayCache:
 
 # %% ../nbs/09_cache.ipynb #90fd300b
 @patch
-def _decode_all(self:ForayCache, mm:np.ndarray, progress:bool, workers:int|None) -> tuple[np.ndarray, dict]:
-    "Fill `mm` with every resampled scan: (ok mask, {index: error} of the corrupt ones)."
+def _decode_all(self:ForayCache, fh, progress:bool, workers:int|None) -> tuple[np.ndarray, dict]:
+    "Write every resampled scan to the open file `fh`, in chunks: (ok mask, {index: error} of corrupt ones)."
     N, ok, errors = len(self.timestamps), np.ones(len(self.timestamps), bool), {}
-    def one(i):
-        try: mm[i] = self.geometry.resample(self.foray[i])
-        except (RadarError, OSError) as e:
-            ok[i], mm[i], errors[i] = False, 0, str(e)
-    with ThreadPoolExecutor(workers or min(4, os.cpu_count() or 1)) as ex:
-        it = ex.map(one, range(N))
-        list(tqdm(it, total=N, disable=not progress, desc=f"caching {self.foray.name}", leave=False))
+    A, R, chunk = self.geometry.n_azimuths, self.geometry.n_bins, 64
+    def one(i, buf, lo):
+        try: buf[i - lo] = self.geometry.resample(self.foray[i])
+        except (RadarError, OSError) as e: ok[i], errors[i] = False, str(e)
+    with ThreadPoolExecutor(workers or min(4, os.cpu_count() or 1)) as ex, \
+         tqdm(total=N, disable=not progress, desc=f"caching {self.foray.name}", leave=False) as bar:
+        for lo in range(0, N, chunk):
+            buf = np.zeros((min(chunk, N - lo), A, R), np.uint8)
+            list(ex.map(lambda i: one(i, buf, lo), range(lo, lo + len(buf))))
+            fh.write(buf.tobytes())
+            bar.update(len(buf))
     return ok, errors
 
 # %% ../nbs/09_cache.ipynb #febaed26
 @patch
-def _build(self:ForayCache, progress:bool, workers:int|None):
-    "Build the cache folder atomically (a temporary folder renamed into place)."
-    self.path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=self.path.name + '.tmp-', dir=self.path.parent))
+def _write(self:ForayCache, tmp:Path, progress:bool, workers:int|None):
+    "Write the cache's files into the folder `tmp`; a `RadarError` when every scan is corrupt."
     N, A, R = len(self.timestamps), self.geometry.n_azimuths, self.geometry.n_bins
-    mm = np.lib.format.open_memmap(tmp/'power.npy', 'w+', np.uint8, (N, A, R))
-    ok, errors = self._decode_all(mm, progress, workers)
-    mm.flush()
-    del mm
+    with open(tmp/'power.npy', 'wb') as fh:
+        np.lib.format.write_array_header_1_0(fh, dict(descr='|u1', fortran_order=False, shape=(N, A, R)))
+        ok, errors = self._decode_all(fh, progress, workers)
+    if not ok.any(): raise RadarError(f"{self.foray.path}: every one of its {N} scans is corrupt; "
+                                      f"first: {errors[min(errors)]}")
     np.save(tmp/'ok.npy', ok)
     np.save(tmp/'timestamps.npy', self.timestamps)
     meta = dict(foray=str(self.foray.path), n=N, n_azimuths=A, n_bins=R, bin_size=self.geometry.bin_size,
@@ -195,8 +215,70 @@ def _build(self:ForayCache, progress:bool, workers:int|None):
     (tmp/'meta.json').write_text(json.dumps(meta, indent=1))
     if errors: warnings.warn(f"{self.foray.path}: skipped {len(errors)} corrupt scan(s) of {N} while "
                              f"caching; first: {errors[min(errors)]}")
+
+# %% ../nbs/09_cache.ipynb #e9d43581
+def _pid_alive(pid:int) -> bool:
+    "Whether process `pid` runs (on this machine)."
+    try: os.kill(pid, 0)
+    except ProcessLookupError: return False
+    except PermissionError: return True
+    return True
+
+# %% ../nbs/09_cache.ipynb #6617f232
+def remove_stale_builds(root:Path, # a cache folder
+                        max_age:float=86400., # seconds after which an unnamed temporary folder is stale
+                       ) -> list:  # the folders removed
+    "Remove the temporary build folders in `root` of processes that died (or older than `max_age`)."
+    gone = []
+    for p in root.glob('*.tmp-*'):
+        pid = p.name.rsplit('.tmp-', 1)[1].split('-')[0]
+        try: stale = not _pid_alive(int(pid)) if pid.isdigit() else time.time() - p.stat().st_mtime > max_age
+        except OSError: continue
+        if stale and p.is_dir():
+            shutil.rmtree(p, ignore_errors=True)
+            gone.append(p)
+    return gone
+
+# %% ../nbs/09_cache.ipynb #4d95c35b
+@patch
+def _check_space(self:ForayCache, root:Path):
+    "A `RadarError` unless `root` has room for the cache (its power array and 1 MB)."
+    g = self.geometry
+    need, free = len(self.timestamps) * g.n_azimuths * g.n_bins + 2**20, shutil.disk_usage(root).free
+    if free < need:
+        raise RadarError(f"{root}: {free / 1e6:.1f} MB free, but the cache of {self.foray.path} needs "
+                         f"{need / 1e6:.1f} MB; free some space or choose another cache folder "
+                         "(RUPR_CACHE_DIR)")
+
+# %% ../nbs/09_cache.ipynb #171a68e6
+@patch
+def _build(self:ForayCache, progress:bool, workers:int|None):
+    "Build the cache folder atomically (a temporary folder renamed into place; removed on any failure)."
+    root = self.path.parent
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f"{self.path.name}.tmp-{os.getpid()}-", dir=root))
+    except OSError as e:
+        raise RadarError(f"{root}: the cache folder cannot be written ({e.strerror or e}); "
+                         "choose another one (RUPR_CACHE_DIR, or the cache_dir setting)") from None
+    try:
+        remove_stale_builds(root)
+        self._check_space(root)
+        self._write(tmp, progress, workers)
+    except OSError as e:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise RadarError(f"{root}: writing the cache of {self.foray.path} failed ({e.strerror or e})") from None
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    self._install(tmp)
+
+# %% ../nbs/09_cache.ipynb #939dca6d
+@patch
+def _install(self:ForayCache, tmp:Path):
+    "Rename the finished folder `tmp` into place (another process that finished first wins)."
     try: os.rename(tmp, self.path)
-    except OSError:                                          # another process finished first: use its copy
+    except OSError:
         shutil.rmtree(tmp, ignore_errors=True)
         if not (self.path/'meta.json').is_file(): raise
 

@@ -15,6 +15,7 @@ from .radar import RadarScan
 from .cache import ImageGeometry
 from .metrics import embedding_distances, l2_normalise, MAX_PAIRS
 from .embed import Embeddings, embed_foray, embed_scans, load_embeddings, load_model, save_embeddings
+from .index import index_kind, build_index, load_index
 
 # %% auto #0
 __all__ = ['Matches', 'exact_search', 'faiss_index', 'PlaceDatabase']
@@ -71,6 +72,7 @@ class PlaceDatabase:
                  faiss_min:int=20_000,
                  model=None,                  # an encoder, for queries by scan
                  geometry:ImageGeometry|None=None, # its image geometry (default: the paper's)
+                 index:str|None=None,         # 'auto', 'exact', 'ivf', 'hnsw' (`index.build_index`); None: `backend`
                 ):
         emb = np.asarray(emb, np.float32)
         if emb.ndim != 2 or len(emb) == 0:
@@ -79,10 +81,13 @@ class PlaceDatabase:
         if backend not in ('auto', 'exact', 'faiss'): raise RadarError(f"PlaceDatabase: unknown backend {backend!r}")
         self.backend = backend if backend != 'auto' else ('faiss' if len(emb) >= faiss_min else 'exact')
         self._index, self.model, self.geometry = None, model, geometry
+        self.index_kind = None if index is None else index_kind(len(emb), index)
+        self._place_index = None
 
     def __len__(self): return len(self.e)
     def __repr__(self):
-        return f"PlaceDatabase({self.e.foray!r}: {len(self)} places x {self.e.emb.shape[1]}, {self.backend})"
+        kind = '' if self.index_kind is None else f', index {self.index_kind}'
+        return f"PlaceDatabase({self.e.foray!r}: {len(self)} places x {self.e.emb.shape[1]}, {self.backend}{kind})"
     emb = property(lambda self: self.e.emb)
     xy = property(lambda self: self.e.xy)
     timestamps = property(lambda self: self.e.timestamps)
@@ -92,6 +97,20 @@ class PlaceDatabase:
 def from_embeddings(cls:PlaceDatabase, e:Embeddings, **kw):
     "A database of `e`'s places (`kw`: the other `PlaceDatabase` arguments)."
     return cls(e.emb, e.timestamps, e.xy, e.foray, e.checkpoint, **kw)
+
+# %% ../nbs/16_database.ipynb #bb458472
+@patch(as_prop=True)
+def approximate(self:PlaceDatabase) -> bool:
+    "Whether queries go to an approximate index ('ivf' or 'hnsw')."
+    return self.index_kind in ('ivf', 'hnsw')
+
+# %% ../nbs/16_database.ipynb #b027b121
+@patch(as_prop=True)
+def place_index(self:PlaceDatabase):
+    "The approximate `index.PlaceIndex`, built on first use (None for exact search)."
+    if self.approximate and self._place_index is None:
+        self._place_index = build_index(self.e.emb, self.index_kind)
+    return self._place_index
 
 # %% ../nbs/16_database.ipynb #445c2ffa
 @patch
@@ -111,6 +130,7 @@ def check_queries(self:PlaceDatabase, x, # (d,) or (n, d) embeddings
 @patch
 def search(self:PlaceDatabase, x:np.ndarray, k:int) -> tuple[np.ndarray, np.ndarray]: # checked queries, k <= len
     "(n, k) indices and (n, k) distances of the nearest places, with the database's engine."
+    if self.approximate: return self.place_index.search(x, k)   # places it cannot reach: row -1
     if self.backend == 'exact':
         if self._index is None: self._index = self.e.emb.astype(np.float64)   # converted once, not per query
         return exact_search(x, self._index, k)
@@ -131,7 +151,9 @@ def query(self:PlaceDatabase, x, # (d,) or (n, d) embeddings, or a `RadarScan`, 
     if isinstance(x, (RadarScan, list, tuple, torch.Tensor)): x = self.embed(x)
     x, k = self.check_queries(x, k)
     I, D = self.search(x, k)
-    return Matches(I, D, self.e.xy[I], self.e.timestamps[I])
+    if not self.approximate: return Matches(I, D, self.e.xy[I], self.e.timestamps[I])
+    ok = I >= 0                    # places the index could not reach: row -1, NaN position, timestamp -1
+    return Matches(I, D, np.where(ok[..., None], self.e.xy[I], np.nan), np.where(ok, self.e.timestamps[I], -1))
 
 # %% ../nbs/16_database.ipynb #3a0f7bd1
 @patch
@@ -141,7 +163,9 @@ def save(self:PlaceDatabase, folder:str|Path) -> Path:
     save_embeddings(folder/'embeddings.npz', self.e)
     meta = dict(foray=self.e.foray, checkpoint=self.e.checkpoint, n=len(self), dim=int(self.e.emb.shape[1]),
                 backend=self.backend)
+    if self.index_kind is not None: meta['index'] = self.index_kind
     (folder/'database.json').write_text(json.dumps(meta, indent=1))
+    if self.approximate: self.place_index.save(folder/'index.faiss')   # and index.json
     return folder
 
 # %% ../nbs/16_database.ipynb #58c6a3d3
@@ -156,9 +180,12 @@ def load(cls:PlaceDatabase, folder:str|Path, # a folder written by `save`
     meta = json.loads((folder/'database.json').read_text())
     geometry = None
     if model is not None and not isinstance(model, torch.nn.Module): model, geometry, _ = load_model(model)
-    backend = kw.pop('backend', meta.get('backend', 'auto'))
-    return cls.from_embeddings(load_embeddings(folder/'embeddings.npz'), backend=backend, model=model,
-                               geometry=kw.pop('geometry', geometry), **kw)
+    backend, saved = kw.pop('backend', meta.get('backend', 'auto')), meta.get('index')
+    db = cls.from_embeddings(load_embeddings(folder/'embeddings.npz'), backend=backend, model=model,
+                             geometry=kw.pop('geometry', geometry), index=kw.pop('index', saved), **kw)
+    if db.approximate and db.index_kind == saved:
+        db._place_index = load_index(folder/'index.faiss', n=len(db))
+    return db
 
 # %% ../nbs/16_database.ipynb #39f17ce2
 @patch

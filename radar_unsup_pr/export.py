@@ -10,8 +10,8 @@ import json, sys, warnings, zipfile
 import numpy as np
 import torch
 from fastcore.basics import patch
-from fastcore.script import call_parse, anno_parser
-from .core import RadarError
+from fastcore.script import anno_parser
+from .core import RadarError, cli, run_command
 from .radar import RadarScan
 from .cache import ImageGeometry
 from .model import build_encoder, encoder_checkpoint, load_encoder
@@ -187,13 +187,8 @@ def export_run(run:str|Path,         # a run folder or checkpoint (from `rupr_tr
         raise RadarError(f"{out}: the exported encoder differs from PyTorch's by {err:.2g} > {tolerance}")
     return Path(out)
 
-# %% ../nbs/13a_export.ipynb #f24ea09f
-def _cli(f):
-    "`call_parse(f)`, never run at import: under `python -m` this module's `main` parses."
-    return call_parse(f)
-
 # %% ../nbs/13a_export.ipynb #122cdc92
-@_cli
+@cli
 def rupr_export(run:str,           # the run folder or checkpoint file to export (from rupr_train)
                 format:str='onnx', # 'onnx' or 'torchscript'
                 out:str=None,      # the file to write
@@ -212,10 +207,7 @@ def rupr_export(run:str,           # the run folder or checkpoint file to export
 # %% ../nbs/13a_export.ipynb #17b878d8
 def main(argv:list|None=None): # the arguments (default: the command line's)
     "`rupr_export RUN --format onnx|torchscript --out FILE` from an argument list."
-    args = vars(anno_parser(rupr_export, 'rupr_export').parse_args(sys.argv[1:] if argv is None else argv))
-    args.pop('pdb', None)
-    args.pop('xtra', None)
-    rupr_export(**args)
+    run_command(rupr_export, 'rupr_export', argv)
 
 # %% ../nbs/13a_export.ipynb #c8f58350
 #| eval: false

@@ -4,6 +4,7 @@
 
 # %% ../nbs/03_forays.ipynb #0e94866e
 from __future__ import annotations
+from collections import Counter
 from functools import cached_property
 from pathlib import Path
 import json
@@ -12,13 +13,13 @@ import cv2
 from fastcore.basics import patch
 from .core import RadarError
 from .sensors import SENSORS, Sensor, get_sensor, to_microseconds, read_frame_times
-from .radar import RadarScan, load_scan, load_sensor_scan, sensors_matching, RESOLUTION
+from .radar import RadarScan, load_scan, load_sensor_scan, sensors_matching, RESOLUTION, HEADER
 from .poses import (Poses, read_ins, read_gps, read_radar_odometry, read_mulran_poses,
                                   read_boreas_poses)
 
 # %% auto #0
-__all__ = ['POSE_SOURCES', 'LAYOUT_POSES', 'read_timestamps', 'foray_layout', 'list_scans', 'foray_sensor', 'Foray',
-           'find_forays', 'check_same_sensor']
+__all__ = ['POSE_SOURCES', 'LAYOUT_POSES', 'DROPPED', 'read_timestamps', 'foray_layout', 'list_scans', 'foray_sensor', 'Foray',
+           'png_size', 'foray_scan_shape', 'check_scan_shape', 'find_forays', 'check_same_sensor']
 
 # %% ../nbs/03_forays.ipynb #50feefcd
 def _timestamp(path:Path, i:int, line:str) -> int:
@@ -210,12 +211,62 @@ def scan_path(self:Foray, i:int, # the scan's index
     "The PNG of scan `i`."
     return self.files[i]
 
+# %% ../nbs/03_forays.ipynb #4a32ff77
+def png_size(path:Path) -> tuple|None:
+    "(rows, columns) from the header of the PNG `path`, or None where it is no readable PNG."
+    try:
+        with open(path, 'rb') as fh: head = fh.read(24)
+    except OSError: return None
+    if len(head) < 24 or head[:8] != b'\x89PNG\r\n\x1a\n': return None
+    return int.from_bytes(head[20:24], 'big'), int.from_bytes(head[16:20], 'big')
+
+# %% ../nbs/03_forays.ipynb #1dc5b8ff
+def _simulated_shape(path:Path) -> tuple|None:
+    "(azimuths, header + bins) of the sensor that the simulator recorded in `foray.json`, if any."
+    meta = path/'foray.json'
+    if not meta.is_file(): return None
+    try: s = json.loads(meta.read_text()).get('sensor')
+    except (ValueError, AttributeError): return None
+    if not (isinstance(s, dict) and isinstance(s.get('azimuths'), int) and isinstance(s.get('bins'), int)):
+        return None
+    return s['azimuths'], HEADER + s['bins']
+
+# %% ../nbs/03_forays.ipynb #9dccc4af
+def foray_scan_shape(path:Path,  # a plain Oxford-layout foray's folder
+                     files:list, # its scan files
+                    ) -> tuple|None: # (rows, columns), None where no scan can tell
+    "The image size of the foray's scans: its simulated sensor's, else the most common of a few scans'."
+    rec = _simulated_shape(Path(path))
+    if rec is not None: return rec
+    sizes = [s for s in map(png_size, files[::max(1, len(files) // 5)][:6]) if s is not None]
+    return Counter(sizes).most_common(1)[0][0] if sizes else None
+
+# %% ../nbs/03_forays.ipynb #b6117920
+DROPPED = 0.05   # the fraction of a revolution's azimuths a scan may lack (the sensor drops one now and then)
+
+def check_scan_shape(scan:RadarScan, want:tuple|None, path:Path) -> RadarScan:
+    "`scan`, unless its bins differ from the foray's `want` or it lacks more than `DROPPED` of its azimuths."
+    got = (scan.power.shape[0], HEADER + scan.power.shape[1])
+    if want is None or (got[1] == want[1] and want[0] * (1 - DROPPED) <= got[0] <= want[0]): return scan
+    raise RadarError(f"{path}: a {got[0]} x {got[1]} scan, but the foray's scans are {want[0]} x {want[1]} "
+                     f"({want[0]} azimuths x {HEADER} header columns + {want[1] - HEADER} bins); "
+                     "a scan of another geometry is refused, not padded or stretched")
+
+# %% ../nbs/03_forays.ipynb #f85a64b2
+@patch
+def scan_shape(self:Foray) -> tuple|None:
+    "The (rows, columns) of this plain Oxford-layout foray's scans (`foray_scan_shape`), found once."
+    if '_scan_shape' not in self.__dict__: self._scan_shape = foray_scan_shape(self.path, self.files)
+    return self._scan_shape
+
 # %% ../nbs/03_forays.ipynb #98f77f98
 @patch
 def __getitem__(self:Foray, i:int, # the scan's index
                ) -> RadarScan:
     "Scan `i`, read from its file (as the dataset's, or as its sensor preset's)."
-    if self.sensor is None: return load_scan(self.scan_path(i), self.resolution)
+    if self.sensor is None:
+        path = self.scan_path(i)
+        return check_scan_shape(load_scan(path, self.resolution), self.scan_shape(), path)
     return load_sensor_scan(self.scan_path(i), self.sensor, int(self.timestamps[i]))
 
 # %% ../nbs/03_forays.ipynb #59819119

@@ -6,10 +6,10 @@
 from __future__ import annotations
 from dataclasses import dataclass, asdict
 from pathlib import Path
-import json, os, shutil, sys
+import ctypes, json, os, shutil, signal, sys
 import numpy as np
-from fastcore.script import call_parse, anno_parser, Param
-from .core import RadarError
+from fastcore.script import anno_parser, Param
+from .core import RadarError, cli, run_command
 from .sensors import get_sensor
 from .radar import save_scan
 from .poses import INS_COLUMNS, ODOMETRY_COLUMNS, read_csv, read_ins
@@ -207,6 +207,12 @@ def _render_chunk(args):
                                       sensor.encoder_size)
     return k, hi - lo
 
+def _die_with_parent(parent:int): # the pid of the process that starts the pool
+    "Pool initialiser: the worker is killed when its parent dies (Linux), and exits if it is already gone."
+    try: ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)     # PR_SET_PDEATHSIG
+    except (OSError, AttributeError): pass
+    if os.getppid() != parent: os._exit(1)
+
 # %% ../nbs/08_simulate.ipynb #7c7cf330
 def _chunks(plans, chunk):
     "Tasks (plan, first scan, end scan) of at most `chunk` scans."
@@ -231,7 +237,7 @@ def render_forays(out:Path,     # the output folder
     done = [finish_foray(out, plans[k], sensor, drive_cfg) for k, n in enumerate(left) if n == 0]
     _JOB.update(world=world, plans=plans, sensor=sensor, out=str(out))
     bar = tqdm(total=sum(left), unit='scan', disable=not progress, desc=f"simulating {len(plans)} forays")
-    pool = mp.get_context('fork').Pool(workers) if workers > 1 else None
+    pool = mp.get_context('fork').Pool(workers, _die_with_parent, (os.getpid(),)) if workers > 1 else None
     try:
         for k, n in (pool.imap_unordered if pool else map)(_render_chunk, _chunks(plans, chunk)):
             left[k] -= n
@@ -266,13 +272,18 @@ def _configs(world_cfg, sensor, drive_cfg):
     "The three configurations, defaults for None, checked."
     return (world_cfg or WorldConfig()).check(), (sensor or SensorConfig()).check(), (drive_cfg or DriveConfig()).check()
 
+def _write_json(path:Path, obj):
+    "Write `obj` as JSON to `path` atomically (a temporary file renamed into place)."
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    tmp.write_text(json.dumps(obj, indent=1, default=_jsonable))
+    os.replace(tmp, path)
+
 def _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg):
-    "`world.json` (every parameter, the route's length) and `split.json` (which forays train, map, query)."
+    "`world.json` (every parameter, the route's length), then `split.json` (which forays train, map, query)."
     meta = dict(seed=seed, forays=forays, world=asdict(world.cfg), sensor=asdict(sensor), drive=asdict(drive_cfg),
                 route_m=world.route.length, origin_northing_easting=ORIGIN_NE)
-    (out / 'world.json').write_text(json.dumps(meta, indent=1, default=_jsonable))
-    split = dict(train=[p.name for p in plans[:-2]], map='map', query='query')
-    (out / 'split.json').write_text(json.dumps(split, indent=1))
+    _write_json(out / 'world.json', meta)
+    _write_json(out / 'split.json', dict(train=[p.name for p in plans[:-2]], map='map', query='query'))
 
 # %% ../nbs/08_simulate.ipynb #ff64e703
 def simulate_world(out:str|Path,   # output folder: one sub-folder per foray
@@ -291,8 +302,9 @@ def simulate_world(out:str|Path,   # output folder: one sub-folder per foray
     out = _prepare_out(out, force)
     world = make_world(world_cfg, seed)
     plans = plan_world(world, forays, sensor, drive_cfg, seed)
-    _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg)
-    return render_forays(out, world, plans, sensor, drive_cfg, workers, progress=progress)
+    done = render_forays(out, world, plans, sensor, drive_cfg, workers, progress=progress)
+    _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg)   # last: it names finished forays
+    return done
 
 # %% ../nbs/08_simulate.ipynb #5a7caa2f
 def _along_plan(ts, poses, origin, name, trajectory, world, sensor, drive_cfg, seed, max_scans):
@@ -379,6 +391,7 @@ def _run(out, forays, km, seed, force, workers, trajectory, max_scans, preset, b
     bad = set(off) - set(sensor_effects())
     if bad: raise RadarError(f"unknown sensor effect(s) {sorted(bad)}; known: {sorted(sensor_effects())}")
     if workers < 0: raise RadarError(f"--workers must be >= 0, got {workers}")
+    if max_scans is not None and max_scans < 1: raise RadarError(f"--max-scans must be >= 1, got {max_scans}")
     geometry = preset_geometry(preset, bins, resolution, azimuths)
     sensor = SensorConfig(**geometry, **{k: False for k in off}).check()
     wc = WorldConfig(km=km, junctions=junctions).check()
@@ -388,13 +401,17 @@ def _run(out, forays, km, seed, force, workers, trajectory, max_scans, preset, b
     if preset: record_preset(done, preset)
     return done
 
-# %% ../nbs/08_simulate.ipynb #884a0160
-def _cli(f):
-    "`call_parse(f)`, but never run at import: under `python -m` this module's `main` parses (it accepts dashes)."
-    return call_parse(f)
+# %% ../nbs/08_simulate.ipynb #04e6e7f4
+def _run_cleanly(out, *args):
+    "`_run(out, *args)`; on an error, an `out` it created is removed again if it is still empty."
+    new = not Path(out).exists()
+    try: return _run(out, *args)
+    except BaseException:
+        if new and Path(out).is_dir() and not any(Path(out).iterdir()): Path(out).rmdir()
+        raise
 
 # %% ../nbs/08_simulate.ipynb #dbab9a1f
-@_cli
+@cli
 def rupr_simulate(out:str,           # output folder (must be empty unless --force)
                   forays:int=4,      # total forays: forays-2 training forays, map and query (>= 3)
                   km:float=2.0,      # length of the route each foray drives
@@ -412,8 +429,8 @@ def rupr_simulate(out:str,           # output folder (must be empty unless --for
                   off:Param("switch sensor effects off: " + ', '.join(sensor_effects()), str, nargs='*')=None,
                  ):
     "Simulate radar forays through a synthetic town, in the Oxford Radar RobotCar layout."
-    try: done = _run(out, forays, km, seed, force, workers, trajectory, max_scans, sensor, bins, resolution,
-                     azimuths, junctions, progress, off or [])
+    try: done = _run_cleanly(out, forays, km, seed, force, workers, trajectory, max_scans, sensor, bins,
+                             resolution, azimuths, junctions, progress, off or [])
     except RadarError as e:
         print(f"rupr_simulate: error: {e}", file=sys.stderr)
         sys.exit(2)
@@ -421,16 +438,9 @@ def rupr_simulate(out:str,           # output folder (must be empty unless --for
     return done
 
 # %% ../nbs/08_simulate.ipynb #d94d69aa
-def _underscored(argv):
-    "Flags as fastcore names them: `--max-scans` -> `--max_scans` (negations like `--no-progress` stay)."
-    return ['--' + a[2:].replace('-', '_') if a.startswith('--') and not a.startswith('--no-') else a for a in argv]
-
-def main(argv:list|None=None): # the arguments (default: the command line's)
+def main(argv:list|None=None): # the arguments (default: the command line's; `--max-scans` or `--max_scans`)
     "`rupr_simulate OUT [--forays N] [--km L] [--seed S] [--force] ...` from an argument list."
-    args = vars(anno_parser(rupr_simulate, 'rupr_simulate').parse_args(_underscored(sys.argv[1:] if argv is None else argv)))
-    args.pop('pdb', None)
-    args.pop('xtra', None)
-    return rupr_simulate(**args)
+    return run_command(rupr_simulate, 'rupr_simulate', argv)
 
 # %% ../nbs/08_simulate.ipynb #46ea3e36
 #| eval: false

@@ -11,9 +11,9 @@ import numpy as np
 import torch
 import torch.distributed as dist
 from fastcore.basics import patch
-from fastcore.script import call_parse, anno_parser, Param
+from fastcore.script import anno_parser, Param
 from tqdm.auto import tqdm
-from .core import RadarError
+from .core import RadarError, cli, run_command
 from .forays import find_forays
 from .cache import ForayCache, ImageGeometry
 from .sampling import InstanceSampler, load_batch, check_variant, VARIANTS
@@ -406,10 +406,12 @@ def _is_run(out:Path) -> bool:
 def check_out(out:str|Path) -> Path:
     "`out` if a run can be written there (new, empty, or a run of `rupr_train`); else a `RadarError`."
     out = Path(out)
-    if out.exists() and not out.is_dir(): raise RadarError(f"{out}: exists and is not a folder; choose another --out")
+    if out.exists() and not out.is_dir():
+        raise RadarError(f"{out}: exists and is not a folder; choose another --out")
     if out.is_dir() and not _is_run(out):
-        raise RadarError(f"{out}: not empty and not a run folder of rupr_train (it holds "
-                         f"{', '.join(sorted(p.name for p in out.iterdir())[:5])}); choose an empty or new --out")
+        held = ', '.join(sorted(p.name for p in out.iterdir())[:5])
+        raise RadarError(f"{out}: not empty and not a run folder of rupr_train (it holds {held}); "
+                         "choose an empty or new --out")
     probe = out if out.is_dir() else next(p for p in out.parents if p.exists())
     if not os.access(probe, os.W_OK | os.X_OK) or not probe.is_dir():
         raise RadarError(f"{out}: cannot be written (no write permission in {probe})")
@@ -590,7 +592,8 @@ def train_variant(data,                      # a foray, a folder of forays, or a
     return done if done is not None else run_training(cfg, out, resume, progress)
 
 # %% ../nbs/13_train.ipynb #e6e58d0c
-BOOLEANS = {'true': True, '1': True, 'yes': True, 'on': True, 'false': False, '0': False, 'no': False, 'off': False}
+BOOLEANS = {'true': True, '1': True, 'yes': True, 'on': True,
+            'false': False, '0': False, 'no': False, 'off': False}
 
 def parse_setting(name:str, text:str):
     "The value of setting `name` written as `text` (`none` or `null`: None)."
@@ -620,13 +623,8 @@ def parse_sets(pairs:list|None) -> dict:
         kw[k] = parse_setting(k, v)
     return kw
 
-# %% ../nbs/13_train.ipynb #c3c45ae6
-def _cli(f):
-    "`call_parse(f)`, never run at import."
-    return call_parse(f)
-
 # %% ../nbs/13_train.ipynb #81fc9173
-@_cli
+@cli
 def rupr_train(data:Param("a foray, or a folder of forays", str, nargs='+', opt=False),
                variant:str='vTR2',    # one of vR, vT, vTR, vTR2
                profile:str='quick',   # one of paper, quick
@@ -649,10 +647,7 @@ def rupr_train(data:Param("a foray, or a folder of forays", str, nargs='+', opt=
 # %% ../nbs/13_train.ipynb #5bb9c0b5
 def main(argv:list|None=None): # the arguments (default: the command line's)
     "`rupr_train DATA... --out RUN [--variant V] [--profile P] ...` from an argument list."
-    args = vars(anno_parser(rupr_train, 'rupr_train').parse_args(sys.argv[1:] if argv is None else argv))
-    args.pop('pdb', None)
-    args.pop('xtra', None)
-    rupr_train(**args)
+    run_command(rupr_train, 'rupr_train', argv)
 
 # %% ../nbs/13_train.ipynb #3fbf3432
 #| eval: false
