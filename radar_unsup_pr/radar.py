@@ -17,8 +17,8 @@ __all__ = ['ENCODER_SIZE', 'RESOLUTION', 'HEADER', 'RadarScan', 'load_scan', 'sc
            'load_sensor_scan', 'save_scan', 'polar_to_cartesian', 'CartesianProjector', 'spin']
 
 # %% ../nbs/01_radar.ipynb #a6c8eeaf
-ENCODER_SIZE = 5600   # encoder ticks per revolution of the CTS350-X
-RESOLUTION = 0.0432   # metres per range bin of the CTS350-X
+ENCODER_SIZE = SENSORS['oxford'].encoder_size  # encoder ticks per revolution of the CTS350-X
+RESOLUTION = SENSORS['oxford'].resolution      # metres per range bin of the CTS350-X
 HEADER = 11           # header columns per azimuth row
 
 # %% ../nbs/01_radar.ipynb #de106984
