@@ -21,8 +21,8 @@ __all__ = ['BASELINES', 'IMAGENET_MEAN', 'IMAGENET_STD', 'VLAD_BINS', 'VLAD_NEAR
            'check_baseline', 'default_baselines', 'raw_pixels', 'part_edges', 'ring_key', 'scan_context',
            'ScanContextDistance', 'scan_context_exhaustive', 'scan_context_shortlist', 'scan_context_search',
            'seeded_vgg_init', 'VGG19Descriptor', 'vlad_geometry', 'azimuth_descriptors', 'nearest_centre',
-           'kmeans_plusplus', 'kmeans', 'vlad', 'fits_on_map', 'vlad_fft', 'map_codebook', 'vlad_descriptors',
-           'baseline_metric', 'cache_descriptors', 'vgg19_descriptors', 'foray_descriptors']
+           'kmeans_plusplus', 'segment_sums', 'kmeans', 'vlad', 'fits_on_map', 'vlad_fft', 'map_codebook',
+           'vlad_descriptors', 'baseline_metric', 'cache_descriptors', 'vgg19_descriptors', 'foray_descriptors']
 
 # %% ../nbs/17_baselines.ipynb #e6e3bbf2
 BASELINES = {  # name -> (what it is, whether it needs a weights file, in the default reproduction)
@@ -31,9 +31,9 @@ BASELINES = {  # name -> (what it is, whether it needs a weights file, in the de
     'scan_context': ("radar Scan Context with its column-shift distance", False, True),
     'vgg19_random': ('VGG-19 features, random (seeded) weights', False, True),
     'vgg19_imagenet': ('VGG-19 features, ImageNet weights from a local file', True, False),
-    'radvlad': ('RadVLAD: VLAD of L2-normalised azimuths, codebook fitted on the map', False, False),
+    'radvlad': ('RadVLAD: VLAD of L2-normalised azimuths, codebook fitted on the map', False, True),
     'fft_radvlad': ("FFT-RadVLAD: VLAD of the azimuths' range-FFT magnitudes, codebook fitted on the map",
-                    False, False),
+                    False, True),
 }
 
 # %% ../nbs/17_baselines.ipynb #b9c7d404
@@ -233,6 +233,19 @@ def kmeans_plusplus(x:np.ndarray, k:int, rng:np.random.Generator) -> np.ndarray:
     return np.stack(c)
 
 # %% ../nbs/17_baselines.ipynb #b3a5edec
+def segment_sums(x:np.ndarray,      # (m, D) rows
+                 labels:np.ndarray, # (m,) int labels in [0, n)
+                 n:int,             # number of labels
+                 dtype=np.float64,  # the accumulator's type
+                ) -> tuple:         # ((n, D) sums of the rows of each label, (n,) their counts)
+    "The sum and count of the rows of each label (a label with no row sums to zeros)."
+    counts = np.bincount(labels, minlength=n)
+    out, xs = np.zeros((n, x.shape[1]), dtype), x[np.argsort(labels, kind='stable')]
+    ends = np.cumsum(counts)
+    for i in np.flatnonzero(counts): out[i] = xs[ends[i] - counts[i]:ends[i]].sum(0, dtype=dtype)
+    return out, counts
+
+# %% ../nbs/17_baselines.ipynb #54456ad4
 def kmeans(x:np.ndarray,          # (m, D) rows
            k:int=VLAD_CLUSTERS,   # centres
            seed:int=0, iters:int=50, tol:float=1e-6, # Lloyd's iterations stop when the centres move less
@@ -242,9 +255,7 @@ def kmeans(x:np.ndarray,          # (m, D) rows
     if len(x) < k: raise RadarError(f"kmeans: {len(x)} rows cannot make {k} centres")
     c = kmeans_plusplus(x, k, np.random.default_rng(seed)).astype(np.float64)
     for _ in range(iters):
-        a = nearest_centre(x, c.astype(np.float32))
-        s, n = np.zeros_like(c), np.bincount(a, minlength=k)
-        np.add.at(s, a, x)
+        s, n = segment_sums(x, nearest_centre(x, c.astype(np.float32)), k)
         new = np.where(n[:, None] > 0, s / np.maximum(n, 1)[:, None], c)
         moved, c = np.abs(new - c).max(), new
         if moved < tol: break
@@ -258,9 +269,8 @@ def vlad(desc:np.ndarray,    # (n, A, D) azimuth descriptors of n scans
     n, A, D = desc.shape
     x = np.asarray(desc, np.float32).reshape(-1, D)
     a = nearest_centre(x, centres)
-    v = np.zeros((n * len(centres), D), np.float32)
-    np.add.at(v, np.repeat(np.arange(n) * len(centres), A) + a, x - centres[a])   # into the scan's slot
-    v = v.reshape(n, -1)
+    slot = np.repeat(np.arange(n) * len(centres), A) + a                             # the scan's slot
+    v = segment_sums(x - centres[a], slot, n * len(centres), np.float32)[0].reshape(n, -1)
     v = np.sign(v) * np.sqrt(np.abs(v))
     return v / np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-12)
 

@@ -38,8 +38,11 @@ def underscored(argv:list) -> list:
 # %% ../nbs/00_core.ipynb #f852d67a
 def run_command(f, prog:str, argv:list|None=None):
     "Parse `argv` (default: the command line; paths are taken as text) for the `cli` command `f` and call it."
+    # From the command line the result is dropped: a console script hands `main`'s value to `sys.exit`.
+    given = argv is not None
     argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
     args = vars(anno_parser(f, prog).parse_args(underscored(argv)))
     args.pop('pdb', None)
     args.pop('xtra', None)
-    return f(**args)
+    out = f(**args)
+    return out if given else None

@@ -8,22 +8,30 @@ from dataclasses import dataclass
 import numpy as np
 from fastcore.basics import patch
 from .core import RadarError
+from .poses import ODOMETRY_COLUMNS, read_csv
 from .world import World, Route
 
 # %% auto #0
-__all__ = ['DriveConfig', 'Trajectory', 'path_heading', 'foray_path', 'speed_profile', 'drive', 'moving_box', 'Vehicles',
+__all__ = ['DriveConfig', 'Trajectory', 'path_heading', 'foray_path', 'along_route', 'street_speeds', 'cruise_wander',
+           'slow_stretches', 'cruise_speeds', 'speed_profile', 'junction_stops', 'dwell_times', 'drive',
+           'trajectory_speeds', 'odometry_speeds', 'speed_w1', 'speed_summary', 'moving_box', 'Vehicles',
            'foray_vehicles']
 
 # %% ../nbs/07_drive.ipynb #7e6b10c3
 @dataclass
 class DriveConfig:
-    "How the vehicle drives."
-    v_max: tuple = (9., 15.)      # speed limits of streets (m/s), from narrow to wide
-    a_acc: float = 1.5            # acceleration (m/s^2)
+    "How the vehicle drives (the defaults: as the real drive of `oxford-trajectories`, compared below)."
+    v_max: tuple = (7.0, 8.9)     # cruise speeds of streets (m/s), from narrow to wide (before the wander)
+    a_acc: float = 1.05           # acceleration (m/s^2)
     a_brake: float = 2.5          # braking (m/s^2)
-    a_lat: float = 2.0            # lateral acceleration in curves (m/s^2)
-    p_stop: float = 0.3           # probability of stopping at a junction
-    dwell: tuple = (1., 8.)       # stop duration range (s)
+    a_lat: float = 2.3            # lateral acceleration in curves (m/s^2)
+    p_stop: float = 0.37          # the share of junctions to stop at (a U-turn is one)
+    dwell: tuple = (1.5, 40.)     # stop duration range (s), drawn log-uniformly: many short stops, some long
+    slowdowns: float = 0.2        # slow stretches behind traffic per km ...
+    slow_speed: tuple = (2., 3.3) # ... their speed range (m/s) ...
+    slow_length: tuple = (15., 50.) # ... and their length range (m)
+    cruise_jitter: float = 0.29   # the cruise speed wanders by this fraction (standard deviation) ...
+    jitter_length: float = 150.   # ... over about this many metres
     lane: tuple = (1.5, 3.5)      # lateral offsets from the centre line to draw from (m)
     p_parked: float = 0.35        # probability that a parking place is taken
     traffic_per_km: float = 6.    # moving vehicles per km of street
@@ -36,12 +44,17 @@ def check(self:DriveConfig):
     "Raise `RadarError` if a parameter is out of range; else return the configuration."
     if min(self.v_max) <= 0 or max(self.v_max) > 40:
         raise RadarError(f"DriveConfig.v_max must be in (0, 40] m/s, got {self.v_max}")
-    for k in ('a_acc', 'a_brake', 'a_lat'):
+    for k in ('a_acc', 'a_brake', 'a_lat', 'jitter_length'):
         if not getattr(self, k) > 0: raise RadarError(f"DriveConfig.{k} must be > 0, got {getattr(self, k)}")
     if not 0 <= self.p_stop <= 1 or not 0 <= self.p_parked <= 1:
         raise RadarError("DriveConfig.p_stop and .p_parked must be in [0, 1]")
-    if min(self.dwell) < 0 or min(self.lane) < 0 or self.traffic_per_km < 0 or self.ins_noise < 0 or self.ins_drift < 0:
-        raise RadarError("DriveConfig.dwell, .lane, .traffic_per_km and the INS noise must be >= 0")
+    for k in ('dwell', 'slow_speed', 'slow_length'):
+        lo, hi = getattr(self, k)[0], getattr(self, k)[-1]
+        if not 0 < lo <= hi: raise RadarError(f"DriveConfig.{k} must be a range 0 < lo <= hi, got {getattr(self, k)}")
+    if not 0 <= self.cruise_jitter < 1:
+        raise RadarError(f"DriveConfig.cruise_jitter must be in [0, 1), got {self.cruise_jitter}")
+    if min(self.lane) < 0 or min(self.slowdowns, self.traffic_per_km, self.ins_noise, self.ins_drift) < 0:
+        raise RadarError("DriveConfig.lane, .slowdowns, .traffic_per_km and the INS noise must be >= 0")
     return self
 
 # %% ../nbs/07_drive.ipynb #46c4336c
@@ -108,42 +121,113 @@ def foray_path(route:Route,     # the world's closed route
             arc = _u_turn(cx, cy, tx, ty, lane)
             pts.append(arc)
             wid.append(np.full(len(arc), 1.))
-            jun.append(np.ones(len(arc), bool))
+            jun.append(np.arange(len(arc)) == 0)       # one chance to stop, at its start
         pts.append(np.stack([cx + lane * ty, cy - lane * tx], 1))
         wid.append(np.interp(s, s_r, route.width))
         jun.append(route.junction[np.clip(np.searchsorted(s_r, s), 0, len(s_r) - 1)])
     return np.concatenate(pts), np.concatenate(wid), np.concatenate(jun)
 
+# %% ../nbs/07_drive.ipynb #6fa74e29
+def along_route(route:Route,        # the world's closed route
+                xy:np.ndarray,      # (n, 2) positions
+                heading:np.ndarray, # (n,) headings (radians)
+               ) -> np.ndarray:     # (n,) bool: True where the pose heads the route's way
+    "Whether each pose heads the way the route runs at its nearest centre-line point."
+    from scipy.spatial import cKDTree
+    _, j = cKDTree(route.points).query(np.asarray(xy))
+    t = np.gradient(route.points, axis=0)[j]
+    return np.cos(heading) * t[:, 0] + np.sin(heading) * t[:, 1] > 0
+
 # %% ../nbs/07_drive.ipynb #c066e056
+def street_speeds(width:np.ndarray, # (n,) street widths (m)
+                  cfg:DriveConfig,  # `v_max`: from narrow (8 m) to wide (20 m) streets
+                 ) -> np.ndarray:   # (n,) m/s
+    "The cruise speed of streets of these widths."
+    wn = np.clip((width - 8) / 12, 0, 1)
+    return cfg.v_max[0] + wn * (cfg.v_max[-1] - cfg.v_max[0])
+
+# %% ../nbs/07_drive.ipynb #a486ed36
+def cruise_wander(s:np.ndarray,      # (n,) arc lengths along the path (m), increasing
+                  cfg:DriveConfig,   # `cruise_jitter` and `jitter_length`
+                  rng:np.random.Generator, # random generator
+                 ) -> np.ndarray:    # (n,) factors on the cruise speed, in [0.4, 1.25]
+    "A factor on the cruise speed that wanders smoothly along the path (white noise averaged over `jitter_length`)."
+    if cfg.cruise_jitter == 0 or len(s) < 2: return np.ones(len(s))
+    k = max(int(cfg.jitter_length / max(np.mean(np.diff(s)), 1e-3)), 1)
+    wob = np.convolve(rng.normal(0, 1, len(s) + 2 * k), np.ones(k) / np.sqrt(k), 'same')[k:k + len(s)]
+    return np.clip(1 + cfg.cruise_jitter * wob, 0.4, 1.25)
+
+# %% ../nbs/07_drive.ipynb #5c93b79f
+def slow_stretches(s:np.ndarray,    # (n,) arc lengths along the path (m)
+                   v:np.ndarray,    # (n,) cruise speeds there (m/s)
+                   cfg:DriveConfig, # `slowdowns` per km, `slow_speed`, `slow_length`
+                   rng:np.random.Generator, # random generator
+                  ) -> np.ndarray:  # (n,) the speeds, slower on the stretches
+    "The speeds `v` with a few stretches driven behind slow traffic."
+    v = np.array(v, float)
+    n = rng.poisson(cfg.slowdowns * s[-1] / 1000) if len(s) else 0
+    for a, ln, u in zip(rng.uniform(0, s[-1], n), rng.uniform(*cfg.slow_length, n), rng.uniform(*cfg.slow_speed, n)):
+        sel = (s >= a) & (s < a + ln)
+        v[sel] = np.minimum(v[sel], u)
+    return v
+
+# %% ../nbs/07_drive.ipynb #8b89df08
+def cruise_speeds(s:np.ndarray, width:np.ndarray, # (n,) arc lengths and street widths along the path (m)
+                  cfg:DriveConfig, rng:np.random.Generator) -> np.ndarray: # (n,) m/s
+    "The speed the vehicle would drive at each point, before curves, stops, acceleration and braking."
+    return slow_stretches(s, street_speeds(width, cfg) * cruise_wander(s, cfg, rng), cfg, rng)
+
+# %% ../nbs/07_drive.ipynb #91b9e960
 def speed_profile(d:np.ndarray, # (n - 1,) lengths of the path's steps
                   s:np.ndarray, h:np.ndarray, # (n,) arc length and heading of the path's points
-                  width:np.ndarray, stops:np.ndarray, # (n,) street width, bool where the vehicle stops
+                  cruise:np.ndarray, stops:np.ndarray, # (n,) cruise speed (m/s), bool where the vehicle stops
                   cfg:DriveConfig,
                  ) -> np.ndarray:  # (n,) speed at each point (m/s)
-    "The fastest speeds within the street's limit, the curves' lateral acceleration and the stops."
+    "The fastest speeds within the cruise speeds, the curves' lateral acceleration and the stops."
     kappa = np.abs(np.gradient(h, s, edge_order=1)) if len(s) > 2 else np.zeros(len(s))
     kappa = np.convolve(kappa, np.ones(9) / 9, 'same')
-    wn = np.clip((width - 8) / 12, 0, 1)
-    v = cfg.v_max[0] + wn * (cfg.v_max[-1] - cfg.v_max[0])
-    v = np.minimum(v, np.sqrt(cfg.a_lat / np.maximum(kappa, 1e-6)))
+    v = np.minimum(cruise, np.sqrt(cfg.a_lat / np.maximum(kappa, 1e-6)))
     v[stops] = 0
     v[0] = v[-1] = 0
     for i in range(1, len(v)): v[i] = min(v[i], np.sqrt(v[i - 1] ** 2 + 2 * cfg.a_acc * d[i - 1]))
     for i in range(len(v) - 2, -1, -1): v[i] = min(v[i], np.sqrt(v[i + 1] ** 2 + 2 * cfg.a_brake * d[i]))
     return v
 
-# %% ../nbs/07_drive.ipynb #a486ed36
-def _timing(d, s, v, stops, cfg, rng):
+# %% ../nbs/07_drive.ipynb #2fc5d221
+def junction_stops(junction:np.ndarray, # (n,) bool: the junctions along the path
+                   p_stop:float,        # the share of them to stop at
+                   rng:np.random.Generator,
+                  ) -> np.ndarray:      # (n,) bool: where the vehicle stops
+    "A random `p_stop` share of the junctions (the count `p_stop` times theirs, rounded up or down at random)."
+    idx = np.flatnonzero(junction)
+    out = np.zeros(len(junction), bool)
+    out[rng.choice(idx, int(np.floor(p_stop * len(idx) + rng.random())), replace=False)] = True
+    return out
+
+# %% ../nbs/07_drive.ipynb #092c19a3
+def dwell_times(stops:np.ndarray,  # (n,) bool: where the vehicle stops
+                cfg:DriveConfig,   # `dwell`: the range of stop durations
+                rng:np.random.Generator,
+               ) -> np.ndarray:    # (n,) seconds, 0 where it does not stop
+    "How long the vehicle waits at each stop: log-uniform in `dwell`, stratified over the stops."
+    m = int(np.sum(stops))
+    u = (rng.permutation(m) + rng.random(m)) / max(m, 1)             # one draw from each m-th of the range
+    lo, hi = np.log(cfg.dwell[0]), np.log(cfg.dwell[-1])
+    out = np.zeros(len(stops))
+    out[np.asarray(stops, bool)] = np.exp(lo + u * (hi - lo))
+    return out
+
+# %% ../nbs/07_drive.ipynb #528c06aa
+def _timing(d, s, v, dwell):
     "Arrival times and arc lengths of the path's points, a stop repeated to arrive, dwell and leave."
     dt = d / np.maximum((v[:-1] + v[1:]) / 2, 0.2)
-    dwell = np.where(stops, rng.uniform(*cfg.dwell, len(s)), 0.)
     tn = np.r_[0, np.cumsum(dt)] + np.r_[0, np.cumsum(dwell)[:-1]]      # arrival time at each point
     rep = 1 + (dwell > 0)                                              # stops: arrive, wait, leave
     t_n = np.repeat(tn, rep)
     t_n[np.cumsum(rep)[dwell > 0] - 1] += dwell[dwell > 0]
     return t_n, np.repeat(s, rep)
 
-# %% ../nbs/07_drive.ipynb #bfb1a0e6
+# %% ../nbs/07_drive.ipynb #443bf48a
 def drive(path:np.ndarray,        # (n, 2) points of the path
           width:np.ndarray,       # (n,) street width along it (a U-turn: small)
           junction:np.ndarray,    # (n,) bool, junctions where the vehicle may stop
@@ -151,15 +235,51 @@ def drive(path:np.ndarray,        # (n, 2) points of the path
           rng:np.random.Generator, # random generator
           hz:float=50.,           # trajectory sampling rate
          ) -> Trajectory:
-    "Drive along `path`: accelerate, brake for curves, U-turns and stops, dwell at some junctions."
+    "Drive along `path`: cruise, slow behind traffic, brake for curves, U-turns and stops, dwell at some junctions."
     d = np.hypot(*np.diff(path, axis=0).T)
     s, h = np.r_[0, np.cumsum(d)], path_heading(path)
-    stops = junction & (rng.random(len(s)) < cfg.p_stop)
-    t_n, s_n = _timing(d, s, speed_profile(d, s, h, width, stops, cfg), stops, cfg, rng)
+    stops = junction_stops(junction, cfg.p_stop, rng)
+    v = speed_profile(d, s, h, cruise_speeds(s, width, cfg, rng), stops, cfg)
+    t_n, s_n = _timing(d, s, v, dwell_times(stops, cfg, rng))
     t = np.arange(0, t_n[-1], 1 / hz)
     sq = np.interp(t, t_n, s_n)
     xy = np.stack([np.interp(sq, s, path[:, 0]), np.interp(sq, s, path[:, 1])], 1)
     return Trajectory(t, xy, np.interp(sq, s, h))
+
+# %% ../nbs/07_drive.ipynb #d818550d
+def trajectory_speeds(traj:Trajectory, # a drive
+                      rate:float=4.,   # samples per second (the radar's scans)
+                     ) -> np.ndarray:  # (n,) m/s
+    "A drive's speeds sampled in time: from each sample to the next, over the interval."
+    t = np.arange(0, traj.duration, 1 / rate)
+    return np.hypot(*np.diff(traj.at(t)[:, :2], axis=0).T) * rate
+
+# %% ../nbs/07_drive.ipynb #a3a7b72c
+def odometry_speeds(path, # a `gt/radar_odometry.csv`
+                   ) -> np.ndarray: # (n,) m/s, one per scan-to-scan step
+    "A real drive's speeds, one per scan: each step of its radar odometry over the step's interval."
+    src, dst = ODOMETRY_COLUMNS[:2]
+    c = read_csv(path, (src, dst, 'x', 'y'), integer=(src, dst))
+    dt = (c[src] - c[dst]) / 1e6
+    if not (dt > 0).all(): raise RadarError(f"{path}: {(dt <= 0).sum()} steps without a positive interval")
+    return np.hypot(c['x'], c['y']) / dt
+
+# %% ../nbs/07_drive.ipynb #d190d191
+def speed_w1(a:np.ndarray, b:np.ndarray, # two samples of speeds (m/s), of any lengths
+            ) -> float:                  # m/s
+    "The Wasserstein distance W1 between two samples: the area between their empirical distribution functions."
+    a, b = np.sort(np.asarray(a, float)), np.sort(np.asarray(b, float))
+    if not len(a) or not len(b): raise RadarError("speed_w1 needs two non-empty samples")
+    x = np.sort(np.r_[a, b])
+    fa, fb = np.searchsorted(a, x[:-1], 'right') / len(a), np.searchsorted(b, x[:-1], 'right') / len(b)
+    return float(np.sum(np.abs(fa - fb) * np.diff(x)))
+
+# %% ../nbs/07_drive.ipynb #fed4cdb2
+def speed_summary(v:np.ndarray) -> dict: # speeds (m/s), sampled in time
+    "Mean, median, 90th percentile and maximum of speeds (m/s), and the fraction of the time stopped (< 0.3 m/s)."
+    v = np.asarray(v, float)
+    return dict(mean=float(v.mean()), median=float(np.median(v)), p90=float(np.percentile(v, 90)),
+                max=float(v.max()), stopped=float((v < 0.3).mean()))
 
 # %% ../nbs/07_drive.ipynb #51399c1f
 def moving_box(line:np.ndarray, # (n, 2) the street the vehicle drives along

@@ -10,14 +10,15 @@ import cv2
 from fastcore.basics import patch
 from .core import RadarError
 from .radar import RadarScan
-from .world import World
+from .world import World, OPAQUE, HEIGHT_UNIT
 
 # %% auto #0
-__all__ = ['SensorConfig', 'sensor_effects', 'sample_ranges', 'encoder_azimuths', 'Rays', 'cast_rays', 'ray_cells',
-           'reflectivity_lut', 'attenuation_lut', 'incidence_lut', 'world_returns', 'hit_boxes', 'add_vehicles',
-           'transmission', 'range_loss', 'saturation_amplitude', 'strong_returns', 'multipath_ghosts', 'sidelobes',
-           'saturation_streaks', 'wrap_blur', 'beam_range_blur', 'speckle', 'near_field', 'noise_floor', 'quantise',
-           'invalid_azimuth', 'render_scan']
+__all__ = ['VEHICLE_HEIGHT', 'SensorConfig', 'sensor_effects', 'sample_ranges', 'encoder_azimuths', 'Rays', 'cast_rays',
+           'ray_cells', 'Samples', 'gather_samples', 'reflectivity_lut', 'attenuation_lut', 'incidence_lut',
+           'clutter_falloff', 'world_returns', 'first_facades', 'facade_footprint', 'use_heights', 'sample_heights',
+           'elevation_shadow', 'hit_boxes', 'add_vehicles', 'transmission', 'range_loss', 'saturation_amplitude',
+           'strong_returns', 'multipath_ghosts', 'sidelobes', 'saturation_streaks', 'wrap_blur', 'beam_range_blur',
+           'speckle', 'near_field', 'noise_floor', 'quantise', 'invalid_azimuth', 'render_scan']
 
 # %% ../nbs/06_fmcw.ipynb #79922c7a
 @dataclass
@@ -29,11 +30,19 @@ class SensorConfig:
     bins: int = 3768              # range bins
     rate: float = 4.0             # revolutions per second
     range_step: int = 4           # ray-cast every `range_step`-th bin, then upsample
-    occlusion: bool = True        # nothing seen behind a facade
+    occlusion: bool = True        # nothing seen behind a facade ...
+    heights: bool = True          # ... below its elevation shadow: taller things behind it are seen over it
+    sensor_height: float = 2.     # the antenna's height above the road (m)
     vegetation: bool = True       # partial transmission through vegetation (else it is transparent)
     incidence: bool = True        # facade return depends on the incidence angle
-    incidence_power: float = 4.   # ... as |cos|^p, above a floor of
-    incidence_floor: float = 0.03 # ... this fraction
+    incidence_power: float = 2.   # ... as |cos|^p (rough facades), above a floor of
+    incidence_floor: float = 0.12 # ... this fraction
+    footprint: bool = True        # a facade at grazing incidence fills the beam over a stretch of range ...
+    footprint_gain: float = 0.3   # ... its return spread over that stretch at this relative amplitude ...
+    footprint_max: float = 20.    # ... of at most this many metres either side
+    clutter_falloff: bool = True  # ground clutter weakens with range as the grazing angle falls ...
+    clutter_falloff_power: float = 0.75 # ... as (r / 10 m)^-p (on top of the range loss) ...
+    elevation_beam: float = 4.    # ... and lies below the elevation beam (Gaussian, sigma in degrees) close by
     range_loss: bool = True       # amplitude falls with range as (r / 10 m)^-p
     range_loss_power: float = 0.5 # p
     beam_blur: bool = True        # beam width in azimuth
@@ -49,10 +58,11 @@ class SensorConfig:
     saturation_level: float = 135. # power value above which an azimuth streaks
     speckle: bool = True          # multiplicative speckle (exponential amplitude)
     noise_floor: bool = True      # the receiver's noise (exponential amplitude)
-    noise_level: float = 2.6      # noise amplitude far out ...
-    noise_near: float = 2.0       # ... and extra noise amplitude near the sensor
-    noise_shape: float = 2.0      # the floor is (exponential)^shape: heavier tails for larger shapes
-    noise_blur: tuple = (0.5, 3.) # its correlation length: azimuths, bins
+    noise_level: float = 2.3      # noise amplitude far out ...
+    noise_near: float = 4.5       # ... and extra noise amplitude near the sensor ...
+    noise_ramp: float = 8.        # ... all of it rising over this range (m; 0: at once): the sensitivity-time control
+    noise_shape: float = 1.5      # the floor is (exponential)^shape: heavier tails for larger shapes
+    noise_blur: tuple = (0.25, 2.) # its correlation length: azimuths, bins
     near_field: bool = True       # the bright ring of the first metre or two
     gain: float = 150.            # power value of a reflectivity-255 target at 10 m, head-on
     motion_distortion: bool = True # each azimuth at its own timestamp and pose
@@ -134,6 +144,21 @@ def ray_cells(world:World, rays:Rays) -> np.ndarray: # (A, S) flat indices into 
     gj = np.clip(((rays.oy[:, None] + rays.r * sn[:, None]) - world.origin[1]) / c, 0, W - 1).astype(np.int32)
     return gi * W + gj
 
+# %% ../nbs/06_fmcw.ipynb #97630d5d
+@dataclass
+class Samples:
+    "The town's codes at every sample of every ray, each (A, S) uint8."
+    refl: np.ndarray    # reflectivity
+    att: np.ndarray     # attenuation (OPAQUE: a building)
+    normal: np.ndarray  # facade normal (255: isotropic)
+    height: np.ndarray  # height in HEIGHT_UNIT
+
+def gather_samples(world:World, rays:Rays) -> Samples:
+    "Gather the four grids along the rays."
+    p = world.packed.ravel()[ray_cells(world, rays)]
+    b = p.view(np.uint8).reshape(*p.shape, 4)
+    return Samples(b[..., 0], b[..., 1], b[..., 2], b[..., 3])
+
 # %% ../nbs/06_fmcw.ipynb #c2c41e63
 _QK = 8.57   # the real scans' quantisation: value = round(8.57 ln n) of an integer amplitude n
 
@@ -162,15 +187,81 @@ def incidence_lut(sensor:SensorConfig) -> np.ndarray: # (256, 256) float32 facto
     return inc
 
 # %% ../nbs/06_fmcw.ipynb #8cbe76af
+def clutter_falloff(r:np.ndarray, # (S,) sample ranges (m)
+                    sensor:SensorConfig) -> np.ndarray: # (S,) float32 amplitude factors of the ground
+    "*Clutter falloff*: `(r / 10 m)^-p` as the grazing angle falls, times the elevation beam's gain at the ground."
+    el = np.degrees(np.arctan(sensor.sensor_height / np.maximum(r, 0.1))) / max(sensor.elevation_beam, 1e-3)
+    return ((np.maximum(r, 5.) / 10.) ** -sensor.clutter_falloff_power * np.exp(-0.5 * el ** 2)).astype(np.float32)
+
+# %% ../nbs/06_fmcw.ipynb #98f47509
 def world_returns(world:World, rays:Rays, sensor:SensorConfig,
+                  samples:Samples|None=None, # the rays' codes (`gather_samples`), if known
                  ) -> tuple: # (amplitude (A, S), attenuation per sample (A, S)), float32
     "Gather the town's grids along the rays: the amplitude each sample returns and the attenuation across it."
-    flat = ray_cells(world, rays)
-    amp = reflectivity_lut(sensor)[world.refl.ravel()[flat]]
-    att = attenuation_lut(sensor)[world.att.ravel()[flat]] * rays.dr
+    smp = gather_samples(world, rays) if samples is None else samples
+    amp = reflectivity_lut(sensor)[smp.refl]
+    a_code, n_code = smp.att, smp.normal
+    att = attenuation_lut(sensor)[a_code] * rays.dr
     pc = (np.mod(rays.phi, np.pi) / np.pi * 255).astype(np.int32)
-    amp *= incidence_lut(sensor).ravel()[world.normal.ravel()[flat].astype(np.int32) * 256 + pc[:, None]]
+    amp *= incidence_lut(sensor).ravel()[n_code.astype(np.int32) * 256 + pc[:, None]]
+    if sensor.clutter_falloff:                       # the ground: isotropic cells that attenuate nothing
+        amp *= np.where((n_code == 255) & (a_code == 0), clutter_falloff(rays.r, sensor)[None], 1)
     return amp, att
+
+# %% ../nbs/06_fmcw.ipynb #8d8b6f7e
+def first_facades(samples:Samples, # the rays' codes
+                  phi:np.ndarray,   # (A,) the rays' world directions
+                 ) -> tuple: # (rays (m,), their first opaque sample (m,), |cos| of the incidence there (m,))
+    "Each ray's first opaque sample and the cosine of the angle between the ray and the facade's normal there."
+    opaque = samples.att == OPAQUE
+    a = np.flatnonzero(opaque.any(1))
+    k = opaque[a].argmax(1)
+    n = samples.normal[a, k].astype(np.float32)
+    cosd = np.where(n == 255, 1., np.abs(np.cos((n + 0.5) / 255 * np.pi - phi[a])))
+    return a, k, cosd.astype(np.float32)
+
+# %% ../nbs/06_fmcw.ipynb #11f8e760
+def facade_footprint(sig:np.ndarray, # (A, S) returns (after transmission and range loss)
+                     hits:tuple,     # `first_facades`
+                     r:np.ndarray, dr:float, sensor:SensorConfig,
+                    ) -> np.ndarray: # (A, S) float32: the spread returns to add
+    "*Footprint*: each first facade's return spread over `r tan(beam / 2) tan(incidence)` either side of the hit."
+    a, k, cosd = hits
+    out = np.zeros((sig.shape[0], sig.shape[1] + 1), np.float32)
+    if not len(a): return out[:, :-1]
+    c = np.clip(cosd, 0.02, 1)
+    half = np.minimum(r[k] * np.tan(np.radians(sensor.beam_width) / 2) * np.sqrt(1 - c ** 2) / c, sensor.footprint_max)
+    lo = np.clip(k - np.round(half / dr), 0, sig.shape[1] - 1).astype(int)
+    hi = np.clip(k + np.round(half / dr), 0, sig.shape[1] - 1).astype(int)
+    val = sensor.footprint_gain * sig[a, k] / np.sqrt(hi - lo + 1)
+    np.add.at(out, (a, lo), val)
+    np.add.at(out, (a, hi + 1), -val)
+    return np.cumsum(out, 1)[:, :-1]
+
+# %% ../nbs/06_fmcw.ipynb #77051cb0
+def use_heights(world:World, sensor:SensorConfig) -> bool:
+    "Whether elevation shadows replace the facades' opacity: *heights* and *occlusion* on, and a height grid."
+    return bool(sensor.heights and sensor.occlusion and world.height is not None)
+
+# %% ../nbs/06_fmcw.ipynb #41b120ee
+def sample_heights(samples:Samples, # the rays' codes
+                   r:np.ndarray, sensor:SensorConfig, # (S,) sample ranges
+                  ) -> tuple: # (height (A, S) metres, >= HEIGHT_UNIT; slope (A, S) of opaque samples, -inf elsewhere)
+    "The height of each sample, and the slope from the antenna to the top of each opaque sample."
+    hm = np.maximum(samples.height, 1).astype(np.float32) * np.float32(HEIGHT_UNIT)
+    opaque = samples.att == OPAQUE
+    slope = np.where(opaque, (hm - sensor.sensor_height) / np.maximum(r, 1.), -np.inf).astype(np.float32)
+    return hm, slope
+
+# %% ../nbs/06_fmcw.ipynb #58280151
+def elevation_shadow(hm:np.ndarray, slope:np.ndarray, # (A, S) from `sample_heights`
+                     r:np.ndarray, sensor_height:float, # (S,) sample ranges, the antenna's height
+                    ) -> np.ndarray: # (A, S) float32 in [0, 1]
+    "*Heights*: the fraction of each sample's height above the shadow line of the opaque samples before it."
+    sm = np.maximum.accumulate(slope, axis=1)
+    before = np.concatenate([np.full((len(sm), 1), -np.inf, np.float32), sm[:, :-1]], 1)
+    shadow = np.maximum(sensor_height + before * r, 0)
+    return np.clip((hm - shadow) / hm, 0, 1).astype(np.float32)
 
 # %% ../nbs/06_fmcw.ipynb #f3ca61a6
 def hit_boxes(ox:np.ndarray, oy:np.ndarray, phi:np.ndarray, # (A,) ray origins and directions
@@ -195,15 +286,23 @@ def hit_boxes(ox:np.ndarray, oy:np.ndarray, phi:np.ndarray, # (A,) ray origins a
     return t[np.arange(A), k], b[k, 5]
 
 # %% ../nbs/06_fmcw.ipynb #f43b2647
+VEHICLE_HEIGHT = 1.6   # metres: with heights, a vehicle hides only what is low behind it
+
 def add_vehicles(amp:np.ndarray, att:np.ndarray, # (A, S) returns and attenuation, changed in place
-                 rays:Rays, boxes:np.ndarray, sensor:SensorConfig):
+                 rays:Rays, boxes:np.ndarray, sensor:SensorConfig,
+                 shade:tuple|None=None): # (height, slope) of `sample_heights`, changed in place (None: no heights)
     "Each ray's first vehicle: its return at the sample it enters, and (with *occlusion*) nothing behind it."
     rh, rf = hit_boxes(rays.ox, rays.oy, rays.phi, boxes, sensor.range_m)
     k = np.floor(rh / rays.dr - 0.5)
     ok = np.isfinite(k) & (k < amp.shape[1]) & (k >= 0)
     a_i, k_i = np.flatnonzero(ok), k[ok].astype(int)
     amp[a_i, k_i] = np.maximum(amp[a_i, k_i], reflectivity_lut(sensor)[np.clip(rf[ok], 0, 255).astype(int)])
-    if sensor.occlusion: att[a_i, k_i] += 1e3
+    if shade is not None:
+        hm, slope = shade
+        hm[a_i, k_i] = np.maximum(hm[a_i, k_i], VEHICLE_HEIGHT)
+        vs = (VEHICLE_HEIGHT - sensor.sensor_height) / np.maximum(rays.r[k_i], 1.)
+        slope[a_i, k_i] = np.maximum(slope[a_i, k_i], vs)
+    elif sensor.occlusion: att[a_i, k_i] += 1e3
 
 # %% ../nbs/06_fmcw.ipynb #76e2b245
 def transmission(att:np.ndarray) -> np.ndarray: # (A, S) attenuation of each sample -> two-way transmission to it
@@ -285,7 +384,8 @@ def near_field(r:np.ndarray, n:int, rng:np.random.Generator) -> np.ndarray: # (S
 # %% ../nbs/06_fmcw.ipynb #4bfb1368
 def noise_floor(r:np.ndarray, n:int, sensor:SensorConfig, rng:np.random.Generator) -> np.ndarray: # -> (n, S)
     "The receiver's *noise floor*: heavy-tailed (exponential^shape), correlated over a few bins, stronger near."
-    nl = (sensor.noise_level + sensor.noise_near * np.exp(-r / 60.)).astype(np.float32)
+    ramp = 1 - np.exp(-r / sensor.noise_ramp) if sensor.noise_ramp > 0 else 1.   # sensitivity-time control
+    nl = ((sensor.noise_level + sensor.noise_near * np.exp(-r / 60.)) * ramp).astype(np.float32)
     x = rng.standard_exponential((n, len(r)), dtype=np.float32) ** np.float32(sensor.noise_shape)
     x = wrap_blur(x, sensor.noise_blur[0], sensor.noise_blur[1] / sensor.range_step)   # correlated over bins
     return nl * x / x.mean()
@@ -337,10 +437,15 @@ def render_scan(world:World,        # the town
                ) -> RadarScan:
     "One polar scan of `world` as the sensor writes it."
     rays = cast_rays(poses, sensor, tick0)
-    amp, att = world_returns(world, rays, sensor)
-    if boxes is not None and len(boxes): add_vehicles(amp, att, rays, boxes, sensor)
+    smp = gather_samples(world, rays)
+    amp, att = world_returns(world, rays, sensor, smp)
+    shade = sample_heights(smp, rays.r, sensor) if use_heights(world, sensor) else None
+    if shade is not None: att[np.isfinite(shade[1])] = 0       # the elevation shadow hides, not the opacity
+    if boxes is not None and len(boxes): add_vehicles(amp, att, rays, boxes, sensor, shade)
+    if shade is not None: amp *= elevation_shadow(*shade, rays.r, sensor.sensor_height)
     sig = amp * transmission(att)
     if sensor.range_loss: sig *= range_loss(rays.r, sensor.range_loss_power)
+    if sensor.footprint: sig += facade_footprint(sig, first_facades(smp, rays.phi), rays.r, rays.dr, sensor)
     sig = _receiver_effects(_strong_effects(sig, rays.r, sensor, rng), rays, sensor, rng)
     power = quantise(sig, sensor)
     valid, ts, az = invalid_azimuth(power, sensor, rng), np.asarray(timestamps, np.int64), rays.az

@@ -7,7 +7,8 @@ from __future__ import annotations
 import numpy as np
 
 # %% auto #0
-__all__ = ['power_histogram', 'wasserstein', 'autocorrelation']
+__all__ = ['REAL_BANDS', 'power_histogram', 'wasserstein', 'median_wasserstein', 'autocorrelation', 'strong_fractions',
+           'range_profile', 'realism_table']
 
 # %% ../nbs/08a_realism.ipynb #14813a2d
 def power_histogram(power:np.ndarray, # uint8 power, any shape
@@ -20,6 +21,13 @@ def wasserstein(h1:np.ndarray, h2:np.ndarray) -> float:
     "1-Wasserstein distance between two histograms over 0..255 (unit bin spacing)."
     return float(np.abs(np.cumsum(h1) - np.cumsum(h2)).sum())
 
+# %% ../nbs/08a_realism.ipynb #7ededf91
+def median_wasserstein(a:np.ndarray, b:np.ndarray, # (n, A, R) and (m, A, R) uint8 scans
+                      ) -> float:
+    "The median power-histogram Wasserstein distance over all pairs of a scan of `a` and one of `b`."
+    ha, hb = [power_histogram(p) for p in a], [power_histogram(p) for p in b]
+    return float(np.median([wasserstein(x, y) for x in ha for y in hb]))
+
 # %% ../nbs/08a_realism.ipynb #d1908d65
 def autocorrelation(power:np.ndarray, # (A, R) polar power
                     lag:int,          # lag in bins (axis 1) or azimuths (axis 0)
@@ -30,3 +38,50 @@ def autocorrelation(power:np.ndarray, # (A, R) polar power
     n = p.shape[axis]
     a, b = np.take(p, np.arange(n - lag), axis=axis), np.take(p, np.arange(lag, n), axis=axis)
     return float(np.corrcoef(a.ravel(), b.ravel())[0, 1])
+
+# %% ../nbs/08a_realism.ipynb #c467201a
+REAL_BANDS = ((5, 25), (25, 50), (50, 100), (100, 160))   # range bands (m) of the strong-return measure
+
+def strong_fractions(power:np.ndarray,  # (A, R) polar power
+                     resolution:float,  # metres per bin
+                     bands:tuple=REAL_BANDS, # (lo, hi) ranges in metres
+                     q:float=99.,       # the percentile above which a return is strong
+                    ) -> np.ndarray:    # (len(bands),) fractions of azimuths
+    "Per range band, the fraction of azimuths holding a return above the scan's `q`-th power percentile."
+    p = np.asarray(power)
+    r, thr = (np.arange(p.shape[1]) + 0.5) * resolution, np.percentile(p, q)
+    return np.array([(p[:, (r >= lo) & (r < hi)] > thr).any(1).mean() for lo, hi in bands])
+
+# %% ../nbs/08a_realism.ipynb #2926062e
+def range_profile(power:np.ndarray, # (..., A, R) polar power of one or more scans
+                  resolution:float, # metres per bin
+                  ring:float=2.,    # ring width (m)
+                 ) -> np.ndarray:   # (R // bins per ring,) mean power per ring
+    "Mean power against range, in rings of `ring` metres."
+    p = np.asarray(power, np.float32)
+    k = max(int(round(ring / resolution)), 1)
+    n = p.shape[-1] // k
+    return p[..., :n * k].reshape(-1, n, k).mean((0, 2))
+
+# %% ../nbs/08a_realism.ipynb #a8b48857
+def _scan_means(scans, resolution):
+    "Autocorrelations and strong-return fractions, averaged over `scans`."
+    ac = {k: np.mean([autocorrelation(p, *a) for p in scans]) for k, a in
+          {'range lag 5': (5, 1), 'range lag 20': (20, 1), 'azimuth lag 1': (1, 0)}.items()}
+    return ac, np.mean([strong_fractions(p, resolution) for p in scans], 0)
+
+def realism_table(real:np.ndarray, syn:np.ndarray, # (n, A, R), (m, A, R) uint8 polar scans
+                  resolution:float,                 # metres per bin (both)
+                 ) -> list:   # rows (measure, real, synthetic, target, met)
+    "The realism measures of synthetic against real scans, with their targets."
+    rows = [('power-histogram W1, median over pairs', median_wasserstein(real, real),
+             median_wasserstein(syn, real), '< 1.0 (real: real vs real)', median_wasserstein(syn, real) < 1.0)]
+    (ac_r, st_r), (ac_s, st_s) = _scan_means(real, resolution), _scan_means(syn, resolution)
+    rows += [(f'autocorrelation, {k}', ac_r[k], ac_s[k], 'within 0.05', abs(ac_s[k] - ac_r[k]) <= 0.05) for k in ac_r]
+    rows += [(f'strong returns, {lo}-{hi} m', r_, s_, 'within 25 %', abs(s_ - r_) <= 0.25 * r_)
+             for (lo, hi), r_, s_ in zip(REAL_BANDS, st_r, st_s)]
+    pr, ps = range_profile(real, resolution), range_profile(syn, resolution)
+    d = np.abs(pr - ps)[:min(len(pr), len(ps))]
+    rows.append((f'mean power against range, worst ring ({2 * d.argmax()}-{2 * d.argmax() + 2} m)',
+                 pr[d.argmax()], ps[d.argmax()], 'within 2 levels', d.max() <= 2))
+    return rows

@@ -20,15 +20,16 @@ from .evaluate import (foray_embeddings, evaluate_embeddings, add_sequence_resul
                                      locked, check_positions)
 from .localise import sequence_markdown, travel_directions, sequence_report
 from .figures import write_bar_charts
+from .simulate import DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH
 
 # %% auto #0
 __all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'PAPER', 'COMPARED', 'Split', 'check_split', 'read_split',
-           'read_manifest', 'write_manifest', 'check_experiment_out', 'world_is_there', 'world_leftovers',
-           'default_world', 'training_key', 'stale_run', 'train_variants', 'evaluate_one', 'direction_masks',
-           'recall_by_direction', 'result_row', 'results_rows', 'pct', 'results_markdown', 'write_results',
-           'read_results', 'sequence_row', 'write_sequence_results', 'comparison_markdown', 'paper_claims',
-           'check_experiment', 'experiment_data', 'evaluate_models', 'reproduce', 'run_experiment', 'rupr_reproduce',
-           'main']
+           'read_manifest', 'write_manifest', 'check_experiment_out', 'world_folder', 'world_settings',
+           'world_is_there', 'world_leftovers', 'default_world', 'training_key', 'stale_run', 'train_variants',
+           'evaluate_one', 'direction_masks', 'recall_by_direction', 'result_row', 'results_rows', 'pct',
+           'results_markdown', 'write_results', 'read_results', 'sequence_row', 'write_sequence_results',
+           'comparison_markdown', 'paper_claims', 'check_experiment', 'experiment_data', 'evaluate_models', 'reproduce',
+           'run_experiment', 'rupr_reproduce', 'main']
 
 # %% ../nbs/20_reproduce.ipynb #9fe10dde
 @dataclass
@@ -69,7 +70,7 @@ def read_split(path:str|Path, # a split file (JSON: train, map, query)
 MANIFEST = '.rupr_reproduce.json'   # what rupr_reproduce wrote into its --out
 OUTPUTS = ('cache', 'runs', 'embeddings', 'eval', 'results.csv', 'results.md', 'experiment.json', 'ball-search.csv',
            'ball-search.png', 'ball-search.pdf', 'db-cand.csv', 'db-cand.png', 'db-cand.pdf', 'sequence.csv',
-           'sequence.md')  # and 'world', when it generates one
+           'sequence.md')  # and 'world' (or 'world-seed<S>'), when it generates one
 
 # %% ../nbs/20_reproduce.ipynb #cf3233f6
 def read_manifest(out:Path) -> dict|None: # {'written': names, 'runs': {variant: key}, 'foreign': names}
@@ -115,14 +116,37 @@ def check_experiment_out(out:str|Path,     # the experiment folder asked for
     return dict(written=[], runs={}, foreign=names)
 
 # %% ../nbs/20_reproduce.ipynb #23389bcc
-def world_is_there(folder:Path, forays:int, km:float, seed:int) -> bool:
+def world_folder(out:Path, # the experiment folder
+                 seed:int, # the world's seed
+                ) -> Path:
+    "Where the experiment keeps the synthetic world of `seed`: `out/world` (seed 0) or `out/world-seed<S>`."
+    return out/('world' if seed == 0 else f'world-seed{seed}')
+
+# %% ../nbs/20_reproduce.ipynb #2e12a6f6
+def world_settings(forays:int, km:float, seed:int, # the world's shape and seed
+                   train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
+                   **sensor,                        # `SensorConfig` overrides
+                  ) -> dict:                        # the entries of `world.json` that must match
+    "What the `world.json` of the default world of these settings records of them (as JSON reads it back)."
+    from radar_unsup_pr.fmcw import SensorConfig
+    from radar_unsup_pr.world import WorldConfig
+    from radar_unsup_pr.drive import DriveConfig
+    d = dict(seed=seed, forays=forays, train_length=train_length, world=asdict(WorldConfig(km=km)),
+             sensor=asdict(SensorConfig(**sensor)), drive=asdict(DriveConfig()))
+    return json.loads(json.dumps(d))
+
+# %% ../nbs/20_reproduce.ipynb #5b7d1122
+def world_is_there(folder:Path, forays:int, km:float, seed:int, # the world's shape and seed
+                   train_length:float=TRAIN_LENGTH, **sensor) -> bool: # as `world_settings`
     "Whether `folder` holds the complete world of these settings (a message when a different one is there)."
     try:
         read_split(folder/'split.json', folder)
         meta = json.loads((folder/'world.json').read_text())
-        if (meta.get('seed'), meta.get('forays'), meta.get('world', {}).get('km')) == (seed, forays, km): return True
-        print(f"{folder}: a different world is there (seed, forays or km differ); generating anew")
-    except (RadarError, OSError, json.JSONDecodeError): pass
+    except (RadarError, OSError, json.JSONDecodeError): return False
+    want = world_settings(forays, km, seed, train_length, **sensor)
+    differ = [k for k, v in want.items() if meta.get(k) != v]
+    if not differ: return True
+    print(f"{folder}: a different world is there (different {', '.join(differ)}); generating anew")
     return False
 
 # %% ../nbs/20_reproduce.ipynb #a52524d1
@@ -137,11 +161,12 @@ def world_leftovers(folder:Path,  # where the world would be generated
 
 # %% ../nbs/20_reproduce.ipynb #38429581
 def default_world(folder:str|Path,     # where the world lives (created)
-                  forays:int=4,        # total forays: forays-2 training, map and query
-                  km:float=2.0,        # route length of each foray
+                  forays:int=DEFAULT_FORAYS, # total forays: forays-2 training, map and query
+                  km:float=DEFAULT_KM, # route length (km)
                   seed:int=0,          # the world's seed
                   progress:bool=True,  # progress bar
                   owned:bool=False,    # rupr_reproduce wrote the world there (it may replace it)
+                  train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
                   **sensor,            # `SensorConfig` overrides (e.g. bins=...) for small test worlds
                  ) -> Path:            # the world's folder, with its split.json
     "The default synthetic world in `folder`: reused when complete, else generated (never over others' files)."
@@ -149,13 +174,14 @@ def default_world(folder:str|Path,     # where the world lives (created)
     from radar_unsup_pr.fmcw import SensorConfig
     from radar_unsup_pr.world import WorldConfig
     folder = Path(folder)
-    if world_is_there(folder, forays, km, seed): return folder
+    if world_is_there(folder, forays, km, seed, train_length, **sensor): return folder
     left = world_leftovers(folder, owned)
     if left: raise RadarError(f"{folder}: holds files that are not a world rupr_reproduce wrote ({', '.join(left[:5])}"
                               f"{', ...' if len(left) > 5 else ''}); move them away or choose another --out")
-    if progress: print(f"generating the default world into {folder} ({forays} forays of {km} km)", flush=True)
+    if progress: print(f"generating the default world into {folder} ({forays} forays, a {km} km route, seed {seed})",
+                       flush=True)
     simulate_world(folder, forays=forays, seed=seed, world_cfg=WorldConfig(km=km), sensor=SensorConfig(**sensor),
-                   force=folder.exists(), progress=progress)
+                   force=folder.exists(), progress=progress, train_length=train_length)
     return folder
 
 # %% ../nbs/20_reproduce.ipynb #24cc234a
@@ -381,14 +407,16 @@ def check_experiment(profile:str, variants, baselines, weights=None) -> list: # 
 
 # %% ../nbs/20_reproduce.ipynb #2dd978c1
 def experiment_data(data, split, out:Path, world:dict|None=None, progress:bool=True,
-                    manifest:dict|None=None, # the experiment's: whether `out/world` is its own
+                    manifest:dict|None=None, # the experiment's: whether the world's folder is its own
                    ) -> tuple: # (data folder, Split)
-    "The data folder (the default world, generated into `out/world`, when `data` is None) and its checked split."
+    "The data folder (the default world, generated into `world_folder(out, seed)`, when `data` is None) and its split."
     if data is None:
+        world = dict(world or {})
+        folder = world_folder(out, world.get('seed', 0))
         m = manifest or dict(written=[], foreign=[])
-        owned = not (out/'world').exists() or ('world' in m['written'] and 'world' not in m['foreign'])
-        if owned and manifest is not None: write_manifest(out, manifest, 'world')
-        data = default_world(out/'world', progress=progress, owned=owned, **(world or {}))
+        owned = not folder.exists() or (folder.name in m['written'] and folder.name not in m['foreign'])
+        if owned and manifest is not None: write_manifest(out, manifest, folder.name)
+        data = default_world(folder, progress=progress, owned=owned, **world)
     data = Path(data)
     return data, read_split(Path(split) if split else data/'split.json', data)
 
@@ -447,13 +475,15 @@ def run_experiment(out:Path, m:dict, # the checked, locked experiment folder; it
     results = evaluate_models(runs, baselines, map_foray, query_foray, out, profile, weights, progress,
                               overrides['cache_dir'], seq)
     rows = results_rows(results)
-    where = 'synthetic world' if (data/'world.json').exists() else data.name
+    meta = json.loads((data/'world.json').read_text()) if (data/'world.json').is_file() else None
+    where = f"synthetic world, seed {meta.get('seed')}" if meta else data.name
     write_results(out, rows, f"{query_foray.name} against {map_foray.name} ({where}, {profile} profile)")
     if seq: write_sequence_results(out, results)
     table = {v: results[v] for v in variants}
     if table: write_bar_charts(table, out)
     experiment = dict(data=str(data), split=asdict(s), profile=profile, variants=list(variants), baselines=baselines,
-                      overrides=overrides, **({'seq': seq} if seq else {}), seconds=round(time.time() - t0, 1))
+                      **({'world_seed': meta.get('seed')} if meta else {}), overrides=overrides,
+                      **({'seq': seq} if seq else {}), seconds=round(time.time() - t0, 1))
     (out/'experiment.json').write_text(json.dumps(experiment, indent=1))
     return rows
 
@@ -469,8 +499,9 @@ def rupr_reproduce(data:str=None,    # folder of forays (default: the built-in w
                    epochs:int=None,           # override the profile's epochs
                    steps:int=None,            # cap the optimiser steps of each variant (smoke runs)
                    seed:int=0,                # training seed
-                   world_forays:int=4,        # forays of the synthetic world
-                   world_km:float=2.0,        # route length of the synthetic world (km)
+                   world_forays:int=DEFAULT_FORAYS, # forays of the synthetic world: forays-2 training, map and query
+                   world_km:float=DEFAULT_KM, # route length of the synthetic world (km)
+                   world_seed:int=0,          # the synthetic world's seed: another town of the same kind (OUT/world-seed<S>)
                    quiet:bool=False,          # no progress bars
                    seq:int=None,              # also score sequences of SEQ scans: sequence.md, per direction
                    force:bool=False,          # write into a non-empty folder that is no experiment (deletes none of it)
@@ -478,7 +509,7 @@ def rupr_reproduce(data:str=None,    # folder of forays (default: the built-in w
     "Reproduce the paper: train vR, vT, vTR and vTR2, evaluate them and the baselines on the held-out map/query pair."
     over = {k: v for k, v in (('epochs', epochs), ('steps', steps)) if v is not None}
     try: reproduce(data, split, profile, out, tuple(variants), tuple(baselines), weights,
-                   world=dict(forays=world_forays, km=world_km), progress=not quiet, seed=seed,
+                   world=dict(forays=world_forays, km=world_km, seed=world_seed), progress=not quiet, seed=seed,
                    seq=seq, force=force, **over)
     except RadarError as e:
         print(f"rupr_reproduce: error: {e}", file=sys.stderr)

@@ -15,12 +15,13 @@ from .radar import save_scan
 from .poses import INS_COLUMNS, ODOMETRY_COLUMNS, read_csv, read_ins
 from .world import WorldConfig, World, make_world, world_along
 from .fmcw import SensorConfig, render_scan, sensor_effects
-from .drive import DriveConfig, Trajectory, Vehicles, foray_path, drive, foray_vehicles
+from .drive import DriveConfig, Trajectory, Vehicles, foray_path, drive, foray_vehicles, along_route
 
 # %% auto #0
-__all__ = ['ORIGIN_NE', 'T0_US', 'read_trajectory', 'write_ins', 'write_odometry', 'ForayPlan', 'plan_scans', 'render_foray_scan',
-           'finish_foray', 'plan_foray', 'plan_world', 'render_forays', 'simulate_world', 'simulate_along',
-           'preset_geometry', 'record_preset', 'rupr_simulate', 'main']
+__all__ = ['ORIGIN_NE', 'T0_US', 'DEFAULT_FORAYS', 'DEFAULT_KM', 'TRAIN_LENGTH', 'QUERY_SAME', 'read_trajectory', 'write_ins',
+           'write_odometry', 'ForayPlan', 'plan_scans', 'render_foray_scan', 'finish_foray', 'query_turn', 'plan_foray',
+           'plan_world', 'plan_poses', 'render_forays', 'simulate_world', 'simulate_along', 'preset_geometry',
+           'record_preset', 'rupr_simulate', 'main']
 
 # %% ../nbs/08_simulate.ipynb #6734e29d
 def _chain_odometry(x, y, yaw):
@@ -157,41 +158,75 @@ def finish_foray(out, plan, sensor, drive_cfg):
     return final
 
 # %% ../nbs/08_simulate.ipynb #f3168b0e
-def _foray_kind(k, n_forays, drive_cfg, rng):
-    "Name, lane, start and U-turn of the `k`-th of `n_forays` forays (the last two: `map` and `query`)."
-    if k == n_forays - 2: return 'map', min(drive_cfg.lane), 0., None
-    if k == n_forays - 1: return 'query', max(drive_cfg.lane), 0., 0.4
-    lane, start = float(rng.uniform(*drive_cfg.lane)), float(rng.random())
-    return f"train-{k:02d}", lane, start, (float(rng.uniform(0.3, 0.7)) if k % 2 else None)
+DEFAULT_FORAYS = 8    # the default world: 6 training forays, the map and the query
+DEFAULT_KM = 0.6      # ... round a route of about this many km
+TRAIN_LENGTH = 0.5    # ... each training foray driving this fraction of it
+QUERY_SAME = 0.75     # ... and the query this fraction of its scans in the map's direction
 
-# %% ../nbs/08_simulate.ipynb #04a854d4
-def plan_foray(world:World, k:int, n_forays:int, t0:int, # the town, which foray of how many, its start (us)
-               sensor:SensorConfig, drive_cfg:DriveConfig, seed:int) -> ForayPlan:
-    "The plan of the `k`-th foray of the world of `seed`: its path, drive, vehicles and scan times."
-    rng = np.random.default_rng([seed, 1, k])
-    name, lane, start, rev = _foray_kind(k, n_forays, drive_cfg, rng)
-    traj = drive(*foray_path(world.route, lane, start, rev), drive_cfg, rng)
-    veh = foray_vehicles(world, rng, drive_cfg.p_parked, drive_cfg.traffic_per_km)
-    scans = plan_scans(traj, t0, sensor, rng)
-    meta = dict(name=name, seed=[seed, 1, k], lane=lane, start=start, reverse_at=rev, n_scans=len(scans),
-                length_m=float(np.hypot(*np.diff(traj.xy, axis=0).T).sum()), duration_s=traj.duration,
-                world_seed=seed, world=asdict(world.cfg), sensor=asdict(sensor), drive=asdict(drive_cfg))
-    return ForayPlan(name, [seed, 1, k], traj, t0, scans, veh, meta)
+# %% ../nbs/08_simulate.ipynb #e0216eb1
+def _foray_kind(k, n_forays, drive_cfg, rng, train_length=1.):
+    "Name, lane, start, U-turn and length of the `k`-th of `n_forays` forays (the last two: `map` and `query`)."
+    if k == n_forays - 2: return 'map', min(drive_cfg.lane), 0., None, 1.
+    if k == n_forays - 1: return 'query', max(drive_cfg.lane), 0., None, 1.      # its U-turn: `query_turn`
+    lane, start = float(rng.uniform(*drive_cfg.lane)), float(rng.random())
+    turn = float(train_length * rng.uniform(0.3, 0.7)) if k % 2 else None
+    return f"train-{k:02d}", lane, start, turn, float(train_length)
 
 # %% ../nbs/08_simulate.ipynb #bda9d4cc
+def query_turn(world:World,       # the town
+               lane:float, start:float, # the query's lane and start (a fraction of the route)
+               drive_cfg:DriveConfig, # how to drive
+               seed:list,         # the query's random-generator seed (its drive is redone with it)
+               rate:float=4.,     # scans per second
+               same:float=QUERY_SAME, # the fraction of its scans to drive the route's way
+              ) -> float:         # the U-turn point, as a fraction of the route
+    "The U-turn point of the query at which about `same` of its scans head the route's way."
+    best = (np.inf, same)
+    for f in np.arange(same - 0.1, same + 0.101, 0.025):
+        traj = drive(*foray_path(world.route, lane, start, float(f)), drive_cfg, np.random.default_rng(seed))
+        p = traj.at(np.arange(0, traj.duration, 1 / rate))
+        best = min(best, (abs(along_route(world.route, p[:, :2], p[:, 2]).mean() - same), round(float(f), 3)))
+    return best[1]
+
+# %% ../nbs/08_simulate.ipynb #4042375a
+def plan_foray(world:World, k:int, n_forays:int, t0:int, # the town, which foray of how many, its start (us)
+               sensor:SensorConfig, drive_cfg:DriveConfig, seed:int,
+               train_length:float=TRAIN_LENGTH, # the fraction of the route a training foray drives
+              ) -> ForayPlan:
+    "The plan of the `k`-th foray of the world of `seed`: its path, drive, vehicles and scan times."
+    rng = np.random.default_rng([seed, 1, k])
+    name, lane, start, rev, length = _foray_kind(k, n_forays, drive_cfg, rng, train_length)
+    if name == 'query': rev = query_turn(world, lane, start, drive_cfg, [seed, 1, k], sensor.rate)
+    traj = drive(*foray_path(world.route, lane, start, rev, length), drive_cfg, rng)
+    veh = foray_vehicles(world, rng, drive_cfg.p_parked, drive_cfg.traffic_per_km)
+    scans = plan_scans(traj, t0, sensor, rng)
+    meta = dict(name=name, seed=[seed, 1, k], lane=lane, start=start, reverse_at=rev, length=length,
+                n_scans=len(scans), length_m=float(np.hypot(*np.diff(traj.xy, axis=0).T).sum()),
+                duration_s=traj.duration, world_seed=seed, world=asdict(world.cfg), sensor=asdict(sensor),
+                drive=asdict(drive_cfg))
+    return ForayPlan(name, [seed, 1, k], traj, t0, scans, veh, meta)
+
+# %% ../nbs/08_simulate.ipynb #93b7f43b
 def plan_world(world:World,       # the town (with its route)
                n_forays:int,      # total number of forays, >= 3 (train..., map, query)
                sensor:SensorConfig, # the sensor (for the scan rate)
                drive_cfg:DriveConfig, # how to drive
                seed:int,          # the world's seed
+               train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
               ) -> list:
     "Foray plans `train-00`, ..., `map`, `query` along the world's route."
     if n_forays < 3: raise RadarError(f"need at least 3 forays (training, map and query), got {n_forays}")
+    if not 0 < train_length <= 1: raise RadarError(f"the training length must be in (0, 1], got {train_length}")
     plans, t0 = [], T0_US
     for k in range(n_forays):
-        plans.append(plan_foray(world, k, n_forays, t0, sensor, drive_cfg, seed))
+        plans.append(plan_foray(world, k, n_forays, t0, sensor, drive_cfg, seed, train_length))
         t0 += int((plans[-1].traj.duration + 3600) * 1e6)        # forays an hour apart
     return plans
+
+# %% ../nbs/08_simulate.ipynb #dd6ea660
+def plan_poses(plan:ForayPlan, sensor:SensorConfig) -> np.ndarray:
+    "Poses (N, 3) of a plan's scans at mid-sweep."
+    return plan.traj.at((plan.scan_us - plan.t0_us) / 1e6 + 0.5 / sensor.rate)
 
 # %% ../nbs/08_simulate.ipynb #1a139d75
 _JOB = {}   # the world, plans and sensor of the running job, inherited by forked workers
@@ -269,7 +304,8 @@ def _prepare_out(out, force):
 # %% ../nbs/08_simulate.ipynb #b2ca88f7
 def _configs(world_cfg, sensor, drive_cfg):
     "The three configurations, defaults for None, checked."
-    return (world_cfg or WorldConfig()).check(), (sensor or SensorConfig()).check(), (drive_cfg or DriveConfig()).check()
+    world_cfg = world_cfg or WorldConfig(km=DEFAULT_KM)
+    return world_cfg.check(), (sensor or SensorConfig()).check(), (drive_cfg or DriveConfig()).check()
 
 def _write_json(path:Path, obj):
     "Write `obj` as JSON to `path` atomically (a temporary file renamed into place)."
@@ -277,32 +313,34 @@ def _write_json(path:Path, obj):
     tmp.write_text(json.dumps(obj, indent=1, default=_jsonable))
     os.replace(tmp, path)
 
-def _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg):
+def _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg, train_length):
     "`world.json` (every parameter, the route's length), then `split.json` (which forays train, map, query)."
-    meta = dict(seed=seed, forays=forays, world=asdict(world.cfg), sensor=asdict(sensor), drive=asdict(drive_cfg),
-                route_m=world.route.length, origin_northing_easting=ORIGIN_NE)
+    meta = dict(seed=seed, forays=forays, train_length=train_length, world=asdict(world.cfg), sensor=asdict(sensor),
+                drive=asdict(drive_cfg), route_m=world.route.length, origin_northing_easting=ORIGIN_NE)
     _write_json(out / 'world.json', meta)
     _write_json(out / 'split.json', dict(train=[p.name for p in plans[:-2]], map='map', query='query'))
 
 # %% ../nbs/08_simulate.ipynb #ff64e703
 def simulate_world(out:str|Path,   # output folder: one sub-folder per foray
-                   forays:int=4,   # total forays: forays-2 training forays, `map` and `query`
+                   forays:int=DEFAULT_FORAYS, # total forays: forays-2 training forays, `map` and `query`
                    seed:int=0,     # the world's seed
-                   world_cfg:WorldConfig|None=None, # the town (default: `WorldConfig()`)
+                   world_cfg:WorldConfig|None=None, # the town (default: `WorldConfig(km=DEFAULT_KM)`)
                    sensor:SensorConfig|None=None,  # the sensor (default: `SensorConfig()`)
                    drive_cfg:DriveConfig|None=None, # the driving (default: `DriveConfig()`)
                    force:bool=False, # overwrite a non-empty `out`
                    workers:int=0,  # processes (0: every core)
                    progress:bool=True, # progress bar
+                   train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
                   ) -> list:       # the foray folders
     "Generate a world and write its forays, `split.json` and `world.json` into `out`."
     world_cfg, sensor, drive_cfg = _configs(world_cfg, sensor, drive_cfg)
     if forays < 3: raise RadarError(f"need at least 3 forays (training, map and query), got {forays}")
+    if not 0 < train_length <= 1: raise RadarError(f"the training length must be in (0, 1], got {train_length}")
     out = _prepare_out(out, force)
     world = make_world(world_cfg, seed)
-    plans = plan_world(world, forays, sensor, drive_cfg, seed)
+    plans = plan_world(world, forays, sensor, drive_cfg, seed, train_length)
     done = render_forays(out, world, plans, sensor, drive_cfg, workers, progress=progress)
-    _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg)   # last: it names finished forays
+    _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg, train_length)   # last: it names finished forays
     return done
 
 # %% ../nbs/08_simulate.ipynb #5a7caa2f
@@ -363,7 +401,7 @@ def record_preset(forays:list, # folders written by the simulator
 
 # %% ../nbs/08_simulate.ipynb #912cad79
 def _run(out, forays, km, seed, force, workers, trajectory, max_scans, preset, bins, resolution, azimuths,
-         junctions, progress, off):
+         junctions, progress, off, train_length=TRAIN_LENGTH):
     "Check the flags and simulate; the foray folders written (with their sensor preset recorded)."
     bad = set(off) - set(sensor_effects())
     if bad: raise RadarError(f"unknown sensor effect(s) {sorted(bad)}; known: {sorted(sensor_effects())}")
@@ -374,7 +412,8 @@ def _run(out, forays, km, seed, force, workers, trajectory, max_scans, preset, b
     wc = WorldConfig(km=km, junctions=junctions).check()
     if trajectory: done = [simulate_along(trajectory, out, seed=seed, world_cfg=wc, sensor=sensor,
                                           max_scans=max_scans, force=force, workers=workers, progress=progress)[0]]
-    else: done = simulate_world(out, forays, seed, wc, sensor, force=force, workers=workers, progress=progress)
+    else: done = simulate_world(out, forays, seed, wc, sensor, force=force, workers=workers, progress=progress,
+                                train_length=train_length)
     if preset: record_preset(done, preset)
     return done
 
@@ -390,9 +429,9 @@ def _run_cleanly(out, *args):
 # %% ../nbs/08_simulate.ipynb #dbab9a1f
 @cli
 def rupr_simulate(out:str,           # output folder (must be empty unless --force)
-                  forays:int=4,      # total forays: forays-2 training forays, map and query (>= 3)
-                  km:float=2.0,      # length of the route each foray drives
-                  seed:int=0,        # the world's seed
+                  forays:int=DEFAULT_FORAYS, # total forays: forays-2 training forays, map and query (>= 3)
+                  km:float=DEFAULT_KM, # length of the route (km), which the map drives once round
+                  seed:int=0,        # the world's seed: another seed, another town of the same kind
                   force:bool=False,  # overwrite a non-empty output folder
                   workers:int=0,     # processes (0: every core)
                   trajectory:str=None, # simulate along this gt/radar_odometry.csv or gps/ins.csv instead
@@ -403,11 +442,12 @@ def rupr_simulate(out:str,           # output folder (must be empty unless --for
                   azimuths:int=None, # azimuths per revolution (default: the preset's; 400)
                   junctions:int=0,   # junctions per side of the street grid (0: from --km)
                   progress:bool=True, # show a progress bar (--no-progress: none)
+                  train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
                   off:Param("switch sensor effects off: " + ', '.join(sensor_effects()), str, nargs='*')=None,
                  ):
     "Simulate radar forays through a synthetic town, in the Oxford Radar RobotCar layout."
     try: done = _run_cleanly(out, forays, km, seed, force, workers, trajectory, max_scans, sensor, bins,
-                             resolution, azimuths, junctions, progress, off or [])
+                             resolution, azimuths, junctions, progress, off or [], train_length)
     except RadarError as e:
         print(f"rupr_simulate: error: {e}", file=sys.stderr)
         sys.exit(2)

@@ -12,10 +12,10 @@ from fastcore.basics import patch
 from .core import RadarError
 
 # %% auto #0
-__all__ = ['REFL_MAX', 'OPAQUE', 'WorldConfig', 'resample', 'offset', 'Streets', 'street_grid', 'Route', 'make_route', 'World',
-           'road_mask', 'Layout', 'lay_out', 'ground_clutter', 'open_ground', 'draw_trees', 'draw_buildings',
-           'facade_texture', 'clear_carriageways', 'draw_poles', 'draw_kerbs', 'facade_normals', 'rasterise',
-           'make_world', 'world_along', 'show_world']
+__all__ = ['REFL_MAX', 'OPAQUE', 'HEIGHT_UNIT', 'WorldConfig', 'resample', 'offset', 'Streets', 'street_grid', 'Route',
+           'make_route', 'World', 'road_mask', 'Layout', 'log_uniform', 'lay_out', 'ground_clutter', 'open_ground',
+           'draw_trees', 'draw_buildings', 'facade_texture', 'clear_carriageways', 'draw_poles', 'draw_kerbs',
+           'facade_normals', 'draw_facade_points', 'rasterise', 'make_world', 'world_along', 'show_world']
 
 # %% ../nbs/05_world.ipynb #8a6cd982
 @dataclass
@@ -28,17 +28,26 @@ class WorldConfig:
     jitter: float = 0.22          # junction position jitter, as a fraction of `block`
     p_curve: float = 0.35         # probability that a street is curved
     p_drop: float = 0.15          # probability that a street of the grid is left out
-    widths: tuple = (8., 10., 12., 16., 20.)  # street widths (kerb to kerb) to choose from
+    widths: tuple = (8., 9., 10., 12., 14.)  # street widths (kerb to kerb) to choose from
     pavement: float = 2.5         # pavement between kerb and building line
-    styles: int = 4               # number of facade styles (streets sharing a style look alike)
+    styles: int = 24              # number of facade styles (streets sharing a style look alike)
+    random_start: bool = True     # each street side starts its style's cycle at a random lot (else the first)
     p_building: float = 0.62      # lot kinds: building ...
     p_trees: float = 0.17         # ... trees ...
     p_open: float = 0.18          # ... open ground with sparse returns (the rest: a gap)
     lot: tuple = (8., 30.)        # lot length range
-    setback: tuple = (0., 7.)     # building setback range
+    setback: tuple = (0., 3.)     # building setback range
     depth: tuple = (8., 25.)      # building depth range
-    p_street_trees: float = 0.6   # probability that a street side has a row of street trees
-    furniture: float = 6.         # mean spacing of poles and signs along a street side
+    gap: tuple = (0.5, 6.)        # range of the gaps between lots (alleys, drives, passages)
+    heights: tuple = (5., 22.)    # building height range (m), drawn log-uniformly per building
+    p_back: float = 0.45          # probability that a building or gap has a building behind it ...
+    back_gap: tuple = (4., 18.)   # ... this far behind the front lot ...
+    back_taller: tuple = (1.0, 2.2) # ... as tall as the front building times this factor
+    facade_points: float = 3.5    # mean spacing (m) of point scatterers on facades (0: none)
+    tree_height: tuple = (6., 16.) # tree height range (m)
+    pole_height: tuple = (3., 9.) # pole and sign height range (m)
+    p_street_trees: float = 0.8   # probability that a street side has a row of street trees
+    furniture: float = 3.         # mean spacing of poles, signs, bollards and railings along a street side
     parking: float = 6.           # spacing of parking places along the kerb
     margin: float = 175.          # grid margin around the streets (the sensor's range)
     facade_texture: int = 40      # cell-to-cell variation of facade reflectivity codes
@@ -57,7 +66,8 @@ def _check_ranges(cfg:WorldConfig):
     if cfg.junctions < 0 or cfg.junctions == 1:
         raise RadarError(f"WorldConfig.junctions must be 0 or >= 2, got {cfg.junctions}")
     if cfg.styles < 1: raise RadarError(f"WorldConfig.styles must be >= 1, got {cfg.styles}")
-    for k in ('p_curve', 'p_drop', 'p_street_trees'):
+    if cfg.facade_points < 0: raise RadarError(f"WorldConfig.facade_points must be >= 0, got {cfg.facade_points}")
+    for k in ('p_curve', 'p_drop', 'p_street_trees', 'p_back'):
         if not 0 <= getattr(cfg, k) <= 1: raise RadarError(f"WorldConfig.{k} must be in [0, 1]")
 
 # %% ../nbs/05_world.ipynb #cf59d38d
@@ -67,9 +77,10 @@ def check(self:WorldConfig):
     _check_ranges(self)
     if min(self.p_building, self.p_trees, self.p_open) < 0 or self.p_building + self.p_trees + self.p_open > 1:
         raise RadarError("WorldConfig lot probabilities must be >= 0 and sum to <= 1")
-    for k in ('widths', 'lot', 'setback', 'depth'):
+    for k in ('widths', 'lot', 'setback', 'depth', 'gap', 'heights', 'back_gap', 'back_taller', 'tree_height',
+              'pole_height'):
         v = getattr(self, k)
-        if len(v) < 1 or min(v) < 0 or (k != 'setback' and min(v) <= 0):
+        if len(v) < 1 or min(v) < 0 or (k not in ('setback', 'gap') and min(v) <= 0):
             raise RadarError(f"WorldConfig.{k} must be positive, got {v}")
     return self
 
@@ -279,6 +290,7 @@ def make_route(streets:Streets, # the street network
 # %% ../nbs/05_world.ipynb #6c180d4d
 REFL_MAX = 255
 OPAQUE = 255
+HEIGHT_UNIT = 0.25   # metres per step of the height grid
 
 # %% ../nbs/05_world.ipynb #34d175fc
 @dataclass
@@ -293,6 +305,7 @@ class World:
     streets: Streets      # the street network
     route: Route|None     # the route the forays drive (None for a world built around a trajectory only)
     parking: np.ndarray   # (P, 3) parking places (x, y, heading)
+    height: np.ndarray|None = None # (H, W) uint8 height of what is in each cell, in HEIGHT_UNIT (None: unknown)
 
     @property
     def shape(self): return self.refl.shape
@@ -309,6 +322,14 @@ def extent(self:World):
 def cells(self:World, xy):
     "Grid indices (i, j) of world points (..., 2), as float."
     return (np.asarray(xy) - self.origin) / self.cfg.cell
+
+@patch(as_prop=True)
+def packed(self:World):
+    "The four grids in one uint32 per cell (bytes: refl, att, normal, height), made once: a ray gathers them at once."
+    if '_packed' not in self.__dict__:
+        h = self.height if self.height is not None else np.zeros_like(self.refl)
+        self.__dict__['_packed'] = np.stack([self.refl, self.att, self.normal, h], -1).view('<u4')[..., 0]
+    return self.__dict__['_packed']
 
 @patch
 def __repr__(self:World):
@@ -342,10 +363,11 @@ def road_mask(streets:Streets, # the street network
 @dataclass
 class Layout:
     "What is laid along the streets before rasterising."
-    buildings: list = field(default_factory=list) # (polygon (n, 2), reflectivity)
+    buildings: list = field(default_factory=list) # (polygon (n, 2), reflectivity, height in metres)
     trees: list = field(default_factory=list)     # (centre (2,), radius)
     open: list = field(default_factory=list)      # polygons of open ground
     poles: list = field(default_factory=list)     # points (2,) of poles and signs
+    facade_points: list = field(default_factory=list) # points (2,) of point scatterers on facades
     parking: list = field(default_factory=list)   # (n, 3) parking places (x, y, heading) per street side
 
 # %% ../nbs/05_world.ipynb #d8ffcb0c
@@ -360,31 +382,56 @@ def _styles(cfg, rng, n_lots=10):
     return out
 
 # %% ../nbs/05_world.ipynb #358f1f42
-def _lot(layout, seg, side, d0, dp, ln, kind, rf, rng):
-    "One lot along `seg`, `d0` to `d0 + dp` metres off the centre line: a building, trees or open ground."
-    if kind == 0 or kind == 2:
-        poly = np.concatenate([offset(seg, side * d0), offset(seg, side * (d0 + dp))[::-1]])
-    if kind == 0: layout.buildings.append((poly, rf * rng.uniform(0.85, 1.15)))
+def log_uniform(lo_hi:tuple, # (lo, hi), both > 0
+                rng:np.random.Generator) -> float:
+    "A draw between `lo` and `hi`, uniform in log: as many buildings of 5 to 10 m as of 10 to 20 m."
+    return float(np.exp(rng.uniform(np.log(lo_hi[0]), np.log(lo_hi[-1]))))
+
+# %% ../nbs/05_world.ipynb #0fc7c6be
+def _facade_points(layout, near, cfg, rng):
+    "Point scatterers (windows, drainpipes, signs) along a facade's front line `near`, `cfg.facade_points` apart."
+    if cfg.facade_points <= 0: return
+    fl = np.r_[0, np.cumsum(np.hypot(*np.diff(near, axis=0).T))]
+    u = rng.uniform(0, fl[-1], rng.poisson(fl[-1] / cfg.facade_points))
+    layout.facade_points += [near[min(np.searchsorted(fl, x), len(near) - 1)] for x in u]
+
+def _back_building(layout, seg, side, d0, h_front, cfg, rng):
+    "A building `back_gap` behind `d0`, as tall as `h_front` times `back_taller` (a fresh height without one)."
+    b0 = d0 + rng.uniform(*cfg.back_gap)
+    back = np.concatenate([offset(seg, side * b0), offset(seg, side * (b0 + rng.uniform(*cfg.depth)))[::-1]])
+    h = h_front * rng.uniform(*cfg.back_taller) if h_front else log_uniform(cfg.heights, rng)
+    layout.buildings.append((back, rng.uniform(90, 255), h))
+
+# %% ../nbs/05_world.ipynb #5568a704
+def _lot(layout, seg, side, d0, dp, ln, kind, rf, rng, cfg):
+    "One lot along `seg`, `d0` to `d0 + dp` metres off the centre line: a building, trees, open ground or a gap."
+    poly = np.concatenate([offset(seg, side * d0), offset(seg, side * (d0 + dp))[::-1]])
+    h = log_uniform(cfg.heights, rng) if kind == 0 else 0.
+    if kind == 0:
+        layout.buildings.append((poly, rf * rng.uniform(0.85, 1.15), h))
+        _facade_points(layout, poly[:len(seg)], cfg, rng)
     elif kind == 1:
         nt = max(int(ln * dp / 40), 1)
         u = rng.random((nt, 2))
         cen = np.array([offset(seg, side * (d0 + ui * dp))[int(ui0 * (len(seg) - 1))] for ui0, ui in u])
         layout.trees += [(ci, r) for ci, r in zip(cen, rng.uniform(1.5, 4., nt))]
     elif kind == 2: layout.open.append(poly)
+    if kind in (0, 3) and rng.random() < cfg.p_back:
+        _back_building(layout, seg, side, d0 + (dp if kind == 0 else 0), h, cfg, rng)
 
-# %% ../nbs/05_world.ipynb #0fc7c6be
+# %% ../nbs/05_world.ipynb #a720cfe5
 def _lots(layout, l, sl, w, side, lots, cfg, rng):
     "Lay lots from a style's cycle `lots` along one side of street `l` (arc lengths `sl`, width `w`)."
     s = 6. + rng.uniform(0, 3)
-    k, base = 0, w / 2 + cfg.pavement
+    k, base = int(rng.integers(len(lots))) if cfg.random_start else 0, w / 2 + cfg.pavement
     while s < sl[-1] - 6:
         ln, kind, sb, dp, rf = lots[k % len(lots)]
         k += 1
         ln *= rng.uniform(0.9, 1.1)
         e = min(s + ln, sl[-1] - 6)
         seg = l[(sl >= s) & (sl <= e)]
-        if len(seg) >= 2: _lot(layout, seg, side, base + sb, dp, ln, kind, rf, rng)
-        s = e + rng.uniform(0, 2.5)
+        if len(seg) >= 2: _lot(layout, seg, side, base + sb, dp, ln, kind, rf, rng, cfg)
+        s = e + rng.uniform(*cfg.gap)
 
 # %% ../nbs/05_world.ipynb #87f8eb36
 def _kerbside(layout, l, sl, w, side, cfg, rng):
@@ -429,7 +476,9 @@ def ground_clutter(road:np.ndarray, # (H, W) the carriageway mask
 
 # %% ../nbs/05_world.ipynb #7597f9e4
 def open_ground(refl:np.ndarray, att:np.ndarray, # (H, W) grids, painted in place
-                polys:list, origin:np.ndarray, cell:float, rng:np.random.Generator):
+                polys:list, origin:np.ndarray, cell:float, rng:np.random.Generator,
+                height:np.ndarray|None=None, # (H, W) height grid, painted in place (1.2 m)
+               ):
     "Open ground: sparse bushes, fences and posts in the polygons `polys`."
     if not polys: return
     m = np.zeros(refl.shape, np.uint8)
@@ -437,26 +486,34 @@ def open_ground(refl:np.ndarray, att:np.ndarray, # (H, W) grids, painted in plac
     sparse = (rng.random(refl.shape, dtype=np.float32) < 0.004) & (m > 0)
     refl[sparse] = rng.integers(60, 160, int(sparse.sum()), dtype=np.uint8)
     att[sparse] = 40
+    if height is not None: height[sparse] = int(round(1.2 / HEIGHT_UNIT))
 
 # %% ../nbs/05_world.ipynb #4cd3f4e1
 def draw_trees(refl:np.ndarray, att:np.ndarray, # (H, W) grids, painted in place
-               trees:list, origin:np.ndarray, cell:float, rng:np.random.Generator):
-    "Vegetation: discs, diffuse and partly transparent."
+               trees:list, origin:np.ndarray, cell:float, rng:np.random.Generator,
+               height:np.ndarray|None=None,  # (H, W) height grid, painted in place
+               tree_height:tuple=(6., 16.),  # range of the trees' heights (m)
+              ):
+    "Vegetation: discs, diffuse and partly transparent, each as tall as drawn from `tree_height`."
     for cen, r in trees:
         pc, rr = _px(cen[None], origin, cell)[0], max(int(round(r / cell)), 1)
         cv2.circle(refl, (int(pc[0]), int(pc[1])), rr, int(rng.integers(55, 95)), -1)
         cv2.circle(att, (int(pc[0]), int(pc[1])), rr, 22, -1)
+        if height is not None:
+            cv2.circle(height, (int(pc[0]), int(pc[1])), rr, int(rng.uniform(*tree_height) / HEIGHT_UNIT), -1)
 
 # %% ../nbs/05_world.ipynb #0b8e01f2
 def draw_buildings(refl:np.ndarray, # (H, W) reflectivity, painted in place
                    buildings:list, origin:np.ndarray, cell:float,
+                   height:np.ndarray|None=None, # (H, W) height grid, painted in place
                   ) -> np.ndarray:  # (H, W) uint8 building mask
-    "Buildings: filled polygons, one facade reflectivity per building."
+    "Buildings: filled polygons, one facade reflectivity and height each, the taller on top where they overlap."
     bmask = np.zeros(refl.shape, np.uint8)
-    for poly, rf in buildings:
+    for poly, rf, h in sorted(buildings, key=lambda b: b[2]):
         p = [_px(poly, origin, cell)]
         cv2.fillPoly(refl, p, int(np.clip(rf, 1, 255)))
         cv2.fillPoly(bmask, p, 255)
+        if height is not None: cv2.fillPoly(height, p, int(np.clip(h / HEIGHT_UNIT, 1, 255)))
     return bmask
 
 # %% ../nbs/05_world.ipynb #de434c7b
@@ -469,24 +526,30 @@ def facade_texture(refl:np.ndarray, bmask:np.ndarray, # (H, W) reflectivity (in 
 
 # %% ../nbs/05_world.ipynb #05eb676f
 def clear_carriageways(refl:np.ndarray, att:np.ndarray, bmask:np.ndarray, # (H, W) grids, cleared in place
-                       road:np.ndarray, cell:float):
+                       road:np.ndarray, cell:float,
+                       height:np.ndarray|None=None): # (H, W) height grid, cleared in place
     "Keep the carriageways and a metre of kerbside free of anything."
     clear = cv2.dilate(road, np.ones((3, 3), np.uint8), iterations=max(int(1.0 / cell), 1)) > 0
     sel = clear & (att > 0)
-    refl[sel] = 0
-    att[sel] = 0
-    bmask[sel] = 0
+    for g in (refl, att, bmask) + ((height,) if height is not None else ()): g[sel] = 0
 
 # %% ../nbs/05_world.ipynb #18b87be3
+def _inside(points, origin, cell, shape):
+    "Cv2 coordinates (col, row) of the points that fall on the grid."
+    pp = _px(np.asarray(points, float).reshape(-1, 2), origin, cell)
+    return pp[(pp[:, 0] >= 0) & (pp[:, 0] < shape[1]) & (pp[:, 1] >= 0) & (pp[:, 1] < shape[0])]
+
 def draw_poles(refl:np.ndarray, att:np.ndarray, # (H, W) grids, painted in place
-               poles:list, origin:np.ndarray, cell:float):
-    "Poles and signs: single bright, partly opaque cells."
+               poles:list, origin:np.ndarray, cell:float,
+               height:np.ndarray|None=None, rng:np.random.Generator|None=None, # heights drawn from `pole_height`
+               pole_height:tuple=(3., 9.)):
+    "Poles and signs: single bright, partly opaque cells (a beam's width and a range bin at range)."
     if not poles: return
-    H, W = refl.shape
-    pp = _px(np.array(poles), origin, cell)
-    pp = pp[(pp[:, 0] >= 0) & (pp[:, 0] < W) & (pp[:, 1] >= 0) & (pp[:, 1] < H)]
+    pp = _inside(poles, origin, cell, refl.shape)
     refl[pp[:, 1], pp[:, 0]] = 255
     att[pp[:, 1], pp[:, 0]] = 120
+    if height is not None:
+        height[pp[:, 1], pp[:, 0]] = (rng.uniform(*pole_height, len(pp)) / HEIGHT_UNIT).astype(np.uint8)
 
 # %% ../nbs/05_world.ipynb #7245519e
 def draw_kerbs(refl:np.ndarray, att:np.ndarray, # (H, W) grids (reflectivity painted in place)
@@ -505,6 +568,17 @@ def facade_normals(bmask:np.ndarray, # (H, W) uint8 building mask
     return np.where(bmask > 0, np.minimum(ang / np.pi * 255, 254), 255).astype(np.uint8)
 
 # %% ../nbs/05_world.ipynb #1a2f2d29
+def draw_facade_points(refl:np.ndarray, normal:np.ndarray, # (H, W) grids, painted in place
+                       bmask:np.ndarray,                  # (H, W) building mask (only cells on it are painted)
+                       points:list, origin:np.ndarray, cell:float, rng:np.random.Generator):
+    "Facade point scatterers: bright single cells (codes 200-255) with the isotropic normal 255."
+    if not points: return
+    pp = _inside(points, origin, cell, refl.shape)
+    pp = pp[bmask[pp[:, 1], pp[:, 0]] > 0]
+    refl[pp[:, 1], pp[:, 0]] = rng.integers(200, 256, len(pp)).astype(np.uint8)
+    normal[pp[:, 1], pp[:, 0]] = 255
+
+# %% ../nbs/05_world.ipynb #51f50bf3
 def rasterise(streets:Streets, # the street network
               cfg:WorldConfig,  # the town's parameters
               rng:np.random.Generator, # random generator
@@ -516,19 +590,20 @@ def rasterise(streets:Streets, # the street network
     road = road_mask(streets, origin, c, shape)
     lay = lay_out(streets, cfg, rng)
     refl = ground_clutter(road, cfg, rng) if cfg.clutter > 0 else np.zeros(shape, np.uint8)
-    att = np.zeros(shape, np.uint8)
-    open_ground(refl, att, lay.open, origin, c, rng)
-    draw_trees(refl, att, lay.trees, origin, c, rng)
-    bmask = draw_buildings(refl, lay.buildings, origin, c)
+    att, hgt = np.zeros(shape, np.uint8), np.zeros(shape, np.uint8)
+    open_ground(refl, att, lay.open, origin, c, rng, hgt)
+    draw_trees(refl, att, lay.trees, origin, c, rng, hgt, cfg.tree_height)
+    bmask = draw_buildings(refl, lay.buildings, origin, c, hgt)
     att[bmask > 0] = OPAQUE
     facade_texture(refl, bmask, cfg, rng)
-    clear_carriageways(refl, att, bmask, road, c)
-    draw_poles(refl, att, lay.poles, origin, c)
+    clear_carriageways(refl, att, bmask, road, c, hgt)
+    draw_poles(refl, att, lay.poles, origin, c, hgt, rng, cfg.pole_height)
     draw_kerbs(refl, att, road)
     normal = facade_normals(bmask)
-    for g in (refl, att): g[[0, -1], :], g[:, [0, -1]] = 0, 0   # the border is empty: rays leaving see nothing
+    draw_facade_points(refl, normal, bmask, lay.facade_points, origin, c, rng)
+    for g in (refl, att, hgt): g[[0, -1], :], g[:, [0, -1]] = 0, 0   # the border is empty: rays leaving see nothing
     parking = np.concatenate(lay.parking) if lay.parking else np.zeros((0, 3))
-    return World(cfg, seed, origin, refl, att, normal, streets, route, parking)
+    return World(cfg, seed, origin, refl, att, normal, streets, route, parking, hgt)
 
 # %% ../nbs/05_world.ipynb #e1e0ac05
 def make_world(cfg:WorldConfig|None=None, # the town's parameters (defaults if None)

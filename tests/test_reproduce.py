@@ -48,3 +48,42 @@ def test_bad_input(world, tmp_path):
     r = run('--data', world, '--out', tmp_path/'x', '--baselines', 'nope', '--quiet')
     assert r.returncode == 2 and 'nope' in r.stderr
     assert not (tmp_path/'x'/'results.csv').exists()        # nothing that looks complete
+
+def test_world_seed_keys_the_world_folder(tmp_path, capsys):
+    "Another --world-seed builds another town in a folder of its own; neither seed's world is reused for the other."
+    from radar_unsup_pr.reproduce import experiment_data, check_experiment_out, read_manifest
+    out = tmp_path/'exp'
+    out.mkdir()
+    m = check_experiment_out(out)
+    small = dict(forays=3, km=0.15, bins=100, train_length=0.2)
+    d1, s1 = experiment_data(None, None, out, dict(small, seed=1), progress=False, manifest=m)
+    d0, s0 = experiment_data(None, None, out, dict(small, seed=0), progress=False, manifest=m)
+    assert (d1.name, d0.name) == ('world-seed1', 'world')
+    meta1, meta0 = [json.loads((d/'world.json').read_text()) for d in (d1, d0)]
+    assert (meta1['seed'], meta0['seed']) == (1, 0) and meta1['route_m'] != meta0['route_m']   # two towns
+    assert {'world', 'world-seed1'} <= set(read_manifest(out)['written'])
+    stamp = (d1/'map'/'radar.timestamps').stat().st_mtime_ns
+    again, _ = experiment_data(None, None, out, dict(small, seed=1), progress=False, manifest=m)   # reused, not redone
+    assert again == d1 and (d1/'map'/'radar.timestamps').stat().st_mtime_ns == stamp
+    assert 'generating anew' not in capsys.readouterr().out
+
+def test_world_seed_flag_reaches_the_world(tmp_path, monkeypatch):
+    "`--world-seed S` (and the world's shape flags) reach the synthetic world; their defaults are the default world's."
+    import radar_unsup_pr.reproduce as rp
+    from radar_unsup_pr.simulate import DEFAULT_FORAYS, DEFAULT_KM
+    seen = []
+    def fake(data, split, profile, out, *args, world=None, **kw):
+        seen.append(world)
+        (Path(out)/'results.md').parent.mkdir(parents=True, exist_ok=True)
+        (Path(out)/'results.md').write_text('| model |\n')
+    monkeypatch.setattr(rp, 'reproduce', fake)
+    rp.main(['--out', str(tmp_path/'a'), '--world-seed', '3', '--quiet'])
+    rp.main(['--out', str(tmp_path/'b'), '--world-forays', '5', '--world-km', '0.4', '--quiet'])
+    assert seen == [dict(forays=DEFAULT_FORAYS, km=DEFAULT_KM, seed=3), dict(forays=5, km=0.4, seed=0)]
+
+def test_help_names_the_world_flags():
+    r = run('--help')
+    assert r.returncode == 0
+    text = ' '.join(r.stdout.split())
+    for flag in ('--world_seed', '--world_forays', '--world_km'): assert flag in text, flag
+    assert 'another town of the same kind' in text

@@ -37,6 +37,14 @@ def test_cli_tiny_world(tmp_path):
     a, b = find_forays(out)[0], find_forays(out2)[0]
     np.testing.assert_array_equal(a[3].power, b[3].power)
 
+def test_console_script_exit_status(tmp_path):
+    "The installed `rupr_simulate` exits 0 on success (a console script hands `main`'s value to `sys.exit`)."
+    exe = Path(sys.executable).with_name('rupr_simulate')
+    if not exe.is_file(): pytest.skip(f"no console script beside {sys.executable}")
+    r = subprocess.run([str(exe), str(tmp_path / 'w'), *TINY], capture_output=True, text=True)
+    assert r.returncode == 0 and r.stderr == '', (r.returncode, r.stderr)   # not the list of forays as an error
+    assert len(find_forays(tmp_path / 'w')) == 3
+
 def test_refuses_non_empty_out(tmp_path):
     out = tmp_path / 'w'; out.mkdir(); (out / 'something').write_text('x')
     r = subprocess.run([sys.executable, '-m', 'radar_unsup_pr.simulate', str(out), *TINY], capture_output=True, text=True)
