@@ -1,8 +1,10 @@
 """Training speed: images/s of the training step on the CPU for the quick and paper profiles, the data
 pipeline's samples/s on its own (it must deliver >= 5x what training consumes), and, where CUDA is
-present, the paper profile on the GPU with bf16 autocast and channels_last.
+present, the paper profile on the GPU with bf16 autocast and channels_last (issue 11 asks for at least
+2,000 images/s on an H100), plain and with batch norm (`bn`).
 
     .venv/bin/python bench/bench_train.py [--quick-steps 20] [--paper-steps 2] [--gpu-steps 30]
+    .venv/bin/python bench/bench_train.py --gpu-only --csv nbs/results/train_gpu.csv    # the device check
 
 Data: toy forays at the dataset's full scan size (400 azimuths x 3768 bins), written to a temp dir.
 """
@@ -11,8 +13,7 @@ from pathlib import Path
 import numpy as np
 import torch
 from radar_unsup_pr.testing import write_toy_foray
-from radar_unsup_pr.train import make_config, build_caches, make_sampler
-from radar_unsup_pr.model import build_encoder
+from radar_unsup_pr.train import make_config, build_caches, make_sampler, config_encoder
 from radar_unsup_pr.sampling import load_batch
 from radar_unsup_pr.loss import isif_loss
 
@@ -30,7 +31,7 @@ def pipeline_rate(sampler, caches, device, n_batches):
 def train_rate(cfg, sampler, caches, device, steps, amp):
     "Images per second of forward + loss + backward + Adam step, on batches prepared beforehand."
     torch.manual_seed(0)
-    model = build_encoder(cfg.dim, cfg.channel_div, cfg.pool, cfg.head_bn, cfg.pretrained).to(device)
+    model = config_encoder(cfg).to(device)
     if amp: model = model.to(memory_format=torch.channels_last)
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
     xs = [load_batch(caches, sampler.batch(0, k % sampler.steps_per_epoch), device) for k in range(min(steps + 1, 8))]
@@ -60,6 +61,8 @@ def main(argv=None):
     ap.add_argument('--gpu-batch', type=int, nargs='+', default=[12, 48], help='instances per batch on the GPU')
     ap.add_argument('--scans', type=int, default=60, help='scans per toy foray (3 forays)')
     ap.add_argument('--threads', type=int, default=None, help='torch CPU threads (default: all cores)')
+    ap.add_argument('--gpu-only', action='store_true', help='skip the CPU rows (the device check)')
+    ap.add_argument('--csv', default=None, help='also write the rows to this CSV')
     a = ap.parse_args(argv)
     torch.set_num_threads(a.threads or os.cpu_count())
     tmp = Path(tempfile.mkdtemp(prefix='bench_train_'))
@@ -69,7 +72,8 @@ def main(argv=None):
           f"{torch.get_num_threads()} CPU threads, CUDA: {torch.cuda.get_device_name() if torch.cuda.is_available() else 'none'}")
     rows = []
     cpu = torch.device('cpu')
-    for profile, steps, batch in (('quick', a.quick_steps, None), ('paper', a.paper_steps, a.paper_cpu_batch)):
+    cpu_rows = [] if a.gpu_only else [('quick', a.quick_steps, None), ('paper', a.paper_steps, a.paper_cpu_batch)]
+    for profile, steps, batch in cpu_rows:
         over = dict(cache_dir=str(tmp/'cache'), device='cpu') | ({'batch_size': batch} if batch else {})
         cfg = make_config(tmp/'data', 'vTR2', profile, **over)
         t = time.perf_counter()
@@ -82,20 +86,27 @@ def main(argv=None):
                      f"cache build {1e3 * t_cache / sum(map(len, caches)):.1f} ms/scan"))
     if torch.cuda.is_available():
         gpu = torch.device('cuda')
-        for B in a.gpu_batch:
-            cfg = make_config(tmp/'data', 'vTR2', 'paper', cache_dir=str(tmp/'cache'), batch_size=B)
+        for B, bn in [(B, bn) for bn in (False, True) for B in a.gpu_batch]:
+            cfg = make_config(tmp/'data', 'vTR2', 'paper', cache_dir=str(tmp/'cache'), batch_size=B, bn=bn)
             forays, caches = build_caches(cfg, progress=False)
             s = make_sampler(cfg, forays, caches)
             torch.backends.cudnn.benchmark = True
             pipe = pipeline_rate(s, caches, gpu, 50)
             tr = train_rate(cfg, s, caches, gpu, a.gpu_steps, amp=True)
-            rows.append((f"GPU paper (256px, VGG-19, bf16, channels_last, vTR2 B={B}: {4 * B} img/step)", tr, pipe, ''))
+            net = 'VGG-19 bn' if bn else 'VGG-19'
+            rows.append((f"GPU paper (256px, {net}, bf16, channels_last, vTR2 B={B}: {4 * B} img/step)", tr, pipe,
+                         torch.cuda.get_device_name()))
     else:
-        print("# no CUDA device: the GPU section (paper profile, bf16, channels_last) is skipped")
+        print("# no CUDA device: the GPU section (paper profile, bf16, channels_last) is skipped: unmeasured")
+    if not rows: return 0
     w = max(len(r[0]) for r in rows)
     print(f"{'setting':<{w}}  {'train img/s':>11}  {'pipeline img/s':>14}  {'ratio':>6}  note")
     for name, tr, pipe, note in rows:
         print(f"{name:<{w}}  {tr:>11.1f}  {pipe:>14.0f}  {pipe / tr:>6.1f}  {note}")
+    if a.csv:
+        Path(a.csv).parent.mkdir(parents=True, exist_ok=True)
+        Path(a.csv).write_text('setting,train_img_s,pipeline_img_s,note\n' + ''.join(
+            f'"{n}",{tr:.1f},{pipe:.0f},"{note}"\n' for n, tr, pipe, note in rows))
     bad = [r[0] for r in rows if r[2] < 5 * r[1]]
     if bad:
         print(f"# FAIL: the pipeline delivers < 5x what training consumes for: {', '.join(bad)}")

@@ -4,7 +4,7 @@
 
 # %% ../nbs/13_train.ipynb #eedbb2d7
 from __future__ import annotations
-import json, math, os, queue, sys, threading, time
+import json, math, os, queue, sys, threading, time, warnings
 from dataclasses import dataclass, asdict, field, fields
 from pathlib import Path
 import numpy as np
@@ -16,16 +16,18 @@ from tqdm.auto import tqdm
 from .core import RadarError, cli, run_command
 from .forays import find_forays
 from .cache import ForayCache, ImageGeometry
-from .sampling import InstanceSampler, load_batch, check_variant, VARIANTS
-from .model import RadarEncoder, build_encoder, encoder_checkpoint, read_checkpoint
-from .loss import isif_loss
+from .sampling import (InstanceSampler, Batch, load_batch, check_variant, instance_pool, pin, seconds_us,
+                                     VARIANTS)
+from .model import RadarEncoder, build_encoder, encoder_checkpoint, read_checkpoint, INPUT_NORMS
+from .loss import isif_loss, embedding_health, collapse_reason
 
 # %% auto #0
-__all__ = ['PROFILES', 'CHECKS', 'RESUMABLE', 'GEOMETRY_FIELDS', 'RUN_FILES', 'BOOLEANS', 'Profile', 'TrainConfig',
+__all__ = ['PROFILES', 'CHECKS', 'RESUMABLE', 'GEOMETRY_FIELDS', 'HEALTH', 'RUN_FILES', 'BOOLEANS', 'Profile', 'TrainConfig',
            'check_config', 'changed_settings', 'setting_fields', 'with_geometry', 'make_config', 'Dist', 'init_dist',
-           'pick_device', 'build_caches', 'make_sampler', 'save_atomic', 'MetricsLog', 'Window', 'batch_stream',
-           'prefetch', 'Run', 'check_resume', 'check_out', 'start_process', 'restore', 'setup_run', 'train_step',
-           'save_checkpoint', 'run_steps', 'run_training', 'finished_run', 'train_variant', 'parse_setting',
+           'pick_device', 'build_caches', 'make_sampler', 'lr_at', 'input_stats', 'config_encoder', 'health_batch',
+           'health_of', 'save_atomic', 'MetricsLog', 'Window', 'batch_stream', 'prefetch', 'Run', 'check_resume',
+           'check_out', 'start_process', 'restore', 'setup_run', 'train_step', 'save_checkpoint', 'run_steps', 'set_lr',
+           'CollapseWarning', 'watch_health', 'run_training', 'finished_run', 'train_variant', 'parse_setting',
            'parse_sets', 'rupr_train', 'main']
 
 # %% ../nbs/13_train.ipynb #ddec12e3
@@ -40,11 +42,18 @@ class Profile:
     channel_div: int = 1                      # VGG-19 channel divisor
     dim: int = 128                            # embedding dimension
     temperature: float = 0.1                  # isif loss temperature
+    bn: bool = False                          # batch norm after every convolution (torchvision's vgg19_bn)
+    head_bn: bool = True                      # batch-normalise the pooled features (see the model notebook)
+    input_norm: str = 'none'                  # images as they are, standardised by the training images' mean
+                                              # and std ('data'), or each by its own ('image')
+    warmup: int = 0                           # optimiser steps of linear learning-rate warm-up
+    schedule: str = 'constant'                # the learning rate after warm-up: 'constant' or 'cosine' (to 0)
 
 # %% ../nbs/13_train.ipynb #3daec151
 PROFILES = {
     'paper': Profile('paper'),
-    'quick': Profile('quick', epochs=3, geometry=ImageGeometry(64, 2.0), channel_div=4),
+    'quick': Profile('quick', epochs=3, geometry=ImageGeometry(64, 2.0), channel_div=4, bn=True,
+                     input_norm='data'),
 }
 
 # %% ../nbs/13_train.ipynb #f0491d73
@@ -63,7 +72,6 @@ class TrainConfig(Profile):
     spin_which: str = 'positive'        # which view step 3 spins: 'positive', 'instance', 'either'
     tolerance: float = 0.5              # seconds a pinned scan may be off its wanted time
     pool: str = 'avg'                   # global pooling of the encoder
-    head_bn: bool = True                # batch-normalise the pooled features (see the model notebook)
     pretrained: str|None = None         # torchvision VGG-19 state dict to start from (channel_div=1 only)
     cache_dir: str|None = None          # where polar caches go (default ~/.cache/radar_unsup_pr)
     device: str = 'auto'                # 'auto' (CUDA if present), 'cpu' or 'cuda'
@@ -71,6 +79,8 @@ class TrainConfig(Profile):
     threads: int|None = None            # CPU threads per rank (default: cores / local ranks)
     log_every: int = 10                 # steps between metric rows
     prefetch: int = 3                   # batches prepared ahead by a background thread
+    health_scans: int = 64              # training scans (and their positives) whose embedding health is
+                                        # logged every epoch (0: none)
 
     def __post_init__(self):
         check_variant(self.variant)
@@ -105,6 +115,11 @@ CHECKS = {   # setting -> (test of its value, what it must be)
     'tolerance': (lambda v: _is_num(v) and v >= 0, "a finite number of seconds >= 0"),
     'pool': (lambda v: v in ('avg', 'max'), "'avg' or 'max'"),
     'head_bn': (lambda v: isinstance(v, bool), "true or false"),
+    'bn': (lambda v: isinstance(v, bool), "true or false"),
+    'input_norm': (lambda v: v in INPUT_NORMS, ', '.join(map(repr, INPUT_NORMS))),
+    'warmup': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
+    'schedule': (lambda v: v in ('constant', 'cosine'), "'constant' or 'cosine'"),
+    'health_scans': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
     'amp': (lambda v: isinstance(v, bool), "true or false"),
     'device': (lambda v: v in ('auto', 'cpu', 'cuda'), "'auto', 'cpu' or 'cuda'"),
     'threads': (lambda v: v is None or (_is_int(v) and v >= 1), "an integer >= 1 (or none)"),
@@ -124,7 +139,7 @@ def check_config(cfg:TrainConfig) -> TrainConfig:
     return cfg
 
 # %% ../nbs/13_train.ipynb #b001005b
-RESUMABLE = {'epochs', 'steps', 'cache_dir', 'device', 'threads', 'log_every', 'prefetch', 'data'}
+RESUMABLE = {'epochs', 'steps', 'cache_dir', 'device', 'threads', 'log_every', 'prefetch', 'data', 'health_scans'}
 
 # %% ../nbs/13_train.ipynb #9ca68d13
 def changed_settings(old:TrainConfig, new:TrainConfig) -> list:
@@ -226,6 +241,67 @@ def make_sampler(cfg:TrainConfig, forays:list, caches:list, d:Dist=Dist()) -> In
                            ok=[c.ok for c in caches], names=[str(f.path) for f in forays], seed=cfg.seed,
                            rank=d.rank, world_size=d.world)
 
+# %% ../nbs/13_train.ipynb #9c679c1d
+def lr_at(cfg:TrainConfig, # its lr, warmup and schedule
+          step:int,        # the optimiser step (from 0)
+          total:int,       # the run's steps
+         ) -> float:
+    "The learning rate of optimiser step `step` of a run of `total` steps."
+    if step < cfg.warmup: return cfg.lr * (step + 1) / cfg.warmup
+    if cfg.schedule == 'constant': return cfg.lr
+    span = max(total - cfg.warmup, 1)
+    return cfg.lr * 0.5 * (1 + math.cos(math.pi * min(step - cfg.warmup, span) / span))
+
+# %% ../nbs/13_train.ipynb #e7ac9069
+def input_stats(caches:list, # the training forays' caches
+                seed:int,    # the run's seed
+                n:int=256,   # images to measure
+               ) -> tuple[float, float]: # (mean, standard deviation) of their pixels
+    "The mean and standard deviation of the pixels of `n` training images drawn with `seed`."
+    rows = np.array([(k, j) for k, c in enumerate(caches) for j in np.flatnonzero(c.ok)])
+    pick = np.sort(np.random.default_rng([seed, 8]).choice(len(rows), min(n, len(rows)), replace=False))
+    f, j = rows[pick].T
+    x = load_batch(caches, Batch(f, j, np.zeros(len(j)), ['instance'] * len(j), len(j)))
+    return float(x.mean()), float(x.std())
+
+# %% ../nbs/13_train.ipynb #4d0f6697
+def config_encoder(cfg:TrainConfig,  # dim, channel_div, pool, head_bn, pretrained, bn, input_norm
+                   stats:tuple=(0.0, 1.0), # the input (mean, std) for input_norm='data'
+                  ) -> RadarEncoder:
+    "A new encoder built as `cfg` says."
+    return build_encoder(cfg.dim, cfg.channel_div, cfg.pool, cfg.head_bn, cfg.pretrained, cfg.bn, cfg.input_norm,
+                         *stats)
+
+# %% ../nbs/13_train.ipynb #9be7b1c1
+def health_batch(cfg:TrainConfig, caches:list, # the run's settings and training caches
+                ) -> Batch|None:                # instances then their positives; None: no such scans
+    "The fixed training scans (and their positives) whose embedding health a run logs."
+    ts = [c.timestamps for c in caches]
+    pool, _ = instance_pool(ts, [c.ok for c in caches], [''] * len(caches), VARIANTS['vT'], cfg.positive_offset,
+                            cfg.negative_offset, cfg.tolerance)
+    if cfg.health_scans == 0 or not len(pool): return None
+    rows = pool[np.sort(np.random.default_rng([cfg.seed, 9]).choice(len(pool), min(cfg.health_scans, len(pool)),
+                                                                      replace=False))]
+    f, i = rows.T
+    pos = pin([ts[k] for k in f], i, seconds_us(cfg.positive_offset))
+    n = len(i)
+    return Batch(np.r_[f, f], np.r_[i, pos], np.zeros(2 * n), ['instance'] * n + ['positive'] * n, n)
+
+# %% ../nbs/13_train.ipynb #141e8009
+def health_of(model:RadarEncoder, # the encoder (its training mode is restored afterwards)
+              x:torch.Tensor,     # (2n, 1, W, W) images: n scans, then their positives
+              amp:bool=False,     # bf16 autocast (on CUDA)
+             ) -> dict:           # `loss.embedding_health`
+    "The embedding health of the images `x`, embedded in eval mode without gradients."
+    was = model.training
+    model.eval()
+    try:
+        with torch.no_grad(), torch.autocast('cuda', dtype=torch.bfloat16, enabled=amp):
+            z = torch.cat([model(b) for b in x.split(64)]).float().cpu()
+    finally: model.train(was)
+    n = len(z) // 2
+    return embedding_health(z[:n], z[n:])
+
 # %% ../nbs/13_train.ipynb #2049804d
 def save_atomic(obj, path:Path):
     "`torch.save` to a temporary file beside `path`, then rename it into place."
@@ -234,9 +310,12 @@ def save_atomic(obj, path:Path):
     os.replace(tmp, path)
 
 # %% ../nbs/13_train.ipynb #d3df5e79
+HEALTH = ('effective_rank', 'mean_cosine', 'alignment', 'uniformity')   # the health columns of metrics.csv
+
 class MetricsLog:
     "Rows of metrics to `metrics.csv` (and TensorBoard when installed); a no-op off rank 0."
-    cols = ['epoch', 'step', 'global_step', 'loss', 'images_per_s', 'lr', 'elapsed_s']
+    cols = ['epoch', 'step', 'global_step', 'loss', 'images_per_s', 'lr', 'elapsed_s',
+            *HEALTH]
     def __init__(self, out:Path|None, # the run folder (None: log nothing)
                  upto:int=0,          # the run's optimiser steps so far: later rows (after its checkpoint) go
                 ):
@@ -267,12 +346,13 @@ def _trim(self:MetricsLog, upto:int):
 # %% ../nbs/13_train.ipynb #ec3a2b40
 @patch
 def __call__(self:MetricsLog, **row):
-    "Append one row (floats to 6 significant digits)."
+    "Append one row (floats to 6 significant digits; a column not given is left empty)."
     if self.path is None: return
-    text = ','.join(f"{row[c]:.6g}" if isinstance(row[c], float) else str(row[c]) for c in self.cols)
+    text = ','.join(f"{row[c]:.6g}" if isinstance(row.get(c), float) else str(row.get(c, '')) for c in self.cols)
     with open(self.path, 'a') as fh: fh.write(text + '\n')
     if self.tb:
-        for k in ('loss', 'images_per_s'): self.tb.add_scalar(k, row[k], row['global_step'])
+        for k in ('loss', 'images_per_s', 'lr', *HEALTH):
+            if isinstance(row.get(k), float) and math.isfinite(row[k]): self.tb.add_scalar(k, row[k], row['global_step'])
 
 # %% ../nbs/13_train.ipynb #36cd5866
 @patch
@@ -367,6 +447,7 @@ class Run:
     epoch: int = 0            # where the run is: the next batch is (epoch, step)
     step: int = 0
     gstep: int = 0            # optimiser steps taken
+    health: torch.Tensor|None = None  # images of the scans whose embedding health is logged (`health_batch`)
 
     @property
     def ck_path(self) -> Path: return self.out/'checkpoint.pt'
@@ -450,14 +531,20 @@ def setup_run(cfg:TrainConfig,   # the full configuration
     sampler = make_sampler(cfg, forays, caches, d)
     per_epoch = min(sampler.steps_per_epoch, cfg.epoch_steps or sampler.steps_per_epoch)
     total = cfg.epochs * per_epoch if cfg.steps is None else min(cfg.steps, cfg.epochs * per_epoch)
+    stats = (0.0, 1.0)
+    if cfg.input_norm == 'data':
+        stats = (ck['encoder']['input_mean'], ck['encoder']['input_std']) if ck else input_stats(caches, cfg.seed)
     torch.manual_seed(cfg.seed)
-    model = build_encoder(cfg.dim, cfg.channel_div, cfg.pool, cfg.head_bn, cfg.pretrained).to(device)
+    model = config_encoder(cfg, stats).to(device)
     amp = device.type == 'cuda' and cfg.amp
     if amp: model = model.to(memory_format=torch.channels_last)
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
     info = dict(n_forays=len(forays), n_instances=len(sampler.pool), steps_per_epoch=per_epoch,
-                world_size=d.world, device=str(device), torch=torch.__version__, total_steps=total)
-    run = Run(cfg, out, d, device, forays, caches, sampler, model, model, opt, amp, per_epoch, total, info)
+                world_size=d.world, device=str(device), torch=torch.__version__, total_steps=total,
+                input_mean=stats[0], input_std=stats[1])
+    hb = health_batch(cfg, caches) if d.main else None
+    run = Run(cfg, out, d, device, forays, caches, sampler, model, model, opt, amp, per_epoch, total, info,
+              health=None if hb is None else load_batch(caches, hb, device))
     if ck is not None: restore(run, ck)
     if d.world > 1:
         ids = [device.index] if device.type == 'cuda' else None
@@ -509,6 +596,7 @@ def run_steps(run:Run, batches, # yields (epoch, step, batch, images) from the r
     t0 = time.perf_counter()
     win, last, ips = Window(t0), float('nan'), float('nan')
     for e, s, b, x in batches:
+        lr = set_lr(run)
         last = train_step(run, x, e, s)
         run.gstep += 1
         win.add(last, len(x) * run.d.world)
@@ -517,13 +605,36 @@ def run_steps(run:Run, batches, # yields (epoch, step, batch, images) from the r
         if run.gstep % run.cfg.log_every == 0 or end_epoch or run.gstep == run.total:
             now = time.perf_counter()
             loss, ips = win.flush(now)
-            log(epoch=e, step=s + 1, global_step=run.gstep, loss=loss, images_per_s=ips, lr=run.cfg.lr,
-                elapsed_s=now - t0)
+            h = watch_health(run, e) if end_epoch or run.gstep == run.total else {}
+            log(epoch=e, step=s + 1, global_step=run.gstep, loss=loss, images_per_s=ips, lr=lr,
+                elapsed_s=now - t0, **h)
             bar.set_postfix(loss=f"{loss:.3f}", img_s=f"{ips:.0f}")
         run.epoch, run.step = (e + 1, 0) if end_epoch else (e, s + 1)
         if end_epoch or run.gstep >= run.total: save_checkpoint(run)
         if run.gstep >= run.total: break
     return last, ips
+
+# %% ../nbs/13_train.ipynb #6fbc9a3a
+def set_lr(run:Run) -> float:
+    "Set the learning rate of the run's next optimiser step; it is returned."
+    lr = lr_at(run.cfg, run.gstep, run.total)
+    for g in run.opt.param_groups: g['lr'] = lr
+    return lr
+
+# %% ../nbs/13_train.ipynb #b0b074cd
+class CollapseWarning(UserWarning):
+    "The embedding of the health scans has collapsed (`loss.collapse_reason`)."
+
+# %% ../nbs/13_train.ipynb #9e531c9a
+def watch_health(run:Run, epoch:int) -> dict:
+    "The embedding health of the run's fixed scans ({} off rank 0), with a `CollapseWarning` if it collapsed."
+    if run.health is None or not run.d.main: return {}
+    h = health_of(run.model, run.health, run.amp)
+    why = collapse_reason(h)
+    if why and run.gstep > 0:
+        warnings.warn(f"{run.cfg.variant}, epoch {epoch}, step {run.gstep}: the embedding has collapsed ({why}); "
+                      "see the training chapter's ablations", CollapseWarning)
+    return h
 
 # %% ../nbs/13_train.ipynb #f2262c4e
 def _train(cfg:TrainConfig, out:Path, resume:bool, progress:bool) -> dict:
@@ -533,6 +644,9 @@ def _train(cfg:TrainConfig, out:Path, resume:bool, progress:bool) -> dict:
     bar = tqdm(total=run.total, initial=run.gstep, disable=not (progress and run.d.main),
                desc=f"{cfg.variant} {cfg.profile}")
     run.net.train()
+    if run.gstep == 0:
+        log(epoch=0, step=0, global_step=0, loss=float('nan'), images_per_s=float('nan'), lr=lr_at(cfg, 0, run.total),
+            elapsed_s=0.0, **watch_health(run, 0))
     stream = batch_stream(run.sampler, run.caches, run.device, (run.epoch, run.step), cfg.epochs, run.per_epoch)
     batches, last, ips = prefetch(stream, cfg.prefetch), float('nan'), float('nan')
     try:

@@ -79,7 +79,7 @@ def test_resume_drops_rows_logged_after_the_checkpoint(data, tmp_path):
     with open(out/'metrics.csv', 'a') as fh: fh.write('0,4,4,9.9,1,0.0003,1\n0,5,5,9.9,1,0.0003,1\n')
     train_variant(data, 'vT', out=out, steps=6, resume=True, progress=False, **kw)
     steps = [int(r.split(',')[2]) for r in (out/'metrics.csv').read_text().splitlines()[1:]]
-    assert steps == [1, 2, 3, 4, 5, 6], steps
+    assert steps == [0, 1, 2, 3, 4, 5, 6], steps                 # step 0: the health before training
     assert '9.9' not in (out/'metrics.csv').read_text()
 
 

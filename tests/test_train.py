@@ -48,7 +48,9 @@ def test_torchrun_two_gloo_ranks(data, tmp_path):
     assert info['world_size'] == 2
     assert (tmp_path/'ddp'/'DONE').exists()
     rows = (tmp_path/'ddp'/'metrics.csv').read_text().splitlines()
-    assert rows[0].startswith('epoch') and len(rows) == 1 + 2          # log_every=2, 4 steps; rank 0 only
+    assert rows[0].startswith('epoch') and len(rows) == 1 + 1 + 2      # step 0, then log_every=2, 4 steps; rank 0 only
+    health = [r.split(',')[-4:] for r in rows[1:]]
+    assert all(v for v in health[0]) and all(v for v in health[-1]) and not any(health[1])  # start and end only
     model, geometry = load_encoder(tmp_path/'ddp', 'cpu')
     assert read_checkpoint(tmp_path/'ddp')['config']['variant'] == 'vTR2'
     assert geometry == ImageGeometry(32, 2.0) and model.channel_div == 8
@@ -163,4 +165,42 @@ def test_checkpoint_holds_encoder_and_geometry(data, tmp_path):
     ck = read_checkpoint(tmp_path/'run')
     assert {'encoder', 'geometry', 'model', 'optimizer', 'config', 'rng', 'sampler'} <= set(ck)
     assert ck['geometry'] == ImageGeometry(32, 1.0, n_azimuths=200).to_dict()
-    assert ck['encoder'] == dict(dim=128, channel_div=8, rgb=False, pool='avg', head_bn=True)
+    enc = ck['encoder']
+    assert {k: enc[k] for k in ('dim', 'channel_div', 'rgb', 'pool', 'head_bn', 'bn', 'input_norm')} == dict(
+        dim=128, channel_div=8, rgb=False, pool='avg', head_bn=True, bn=True, input_norm='data')   # the quick profile
+    assert 0 < enc['input_mean'] < 1 and enc['input_std'] > 0 and ck['run']['input_mean'] == enc['input_mean']
+
+
+def test_bn_data_norm_cosine_resume_exactly(data, tmp_path, monkeypatch):
+    "The new encoder and schedule settings: the input statistics are measured once and kept, resume stays exact."
+    kw = tiny(tmp_path, bn=True, input_norm='data', lr=1e-3, warmup=3, schedule='cosine')
+    a = train_variant(data, 'vTR2', out=tmp_path/'a', epochs=2, **kw)
+    real = T.train_step
+    def killed_in_epoch_1(run, x, e, s):
+        if e == 1: raise KeyboardInterrupt
+        return real(run, x, e, s)
+    monkeypatch.setattr(T, 'train_step', killed_in_epoch_1)
+    with pytest.raises(KeyboardInterrupt): train_variant(data, 'vTR2', out=tmp_path/'b', epochs=2, **kw)
+    monkeypatch.setattr(T, 'train_step', real)
+    b = train_variant(data, 'vTR2', out=tmp_path/'b', epochs=2, resume=True, **kw)
+    assert a['global_step'] == b['global_step'] > 3
+    ma, mb = load_encoder(tmp_path/'a', 'cpu')[0], load_encoder(tmp_path/'b', 'cpu')[0]
+    assert ma.bn and ma.input_norm == 'data' and 0 < ma.input_mean < 1 and ma.input_std > 0
+    assert (ma.input_mean, ma.input_std) == (mb.input_mean, mb.input_std)
+    for k, v in ma.state_dict().items(): torch.testing.assert_close(v, mb.state_dict()[k], rtol=1e-5, atol=1e-6)
+    lr = [float(r.split(',')[5]) for r in (tmp_path/'a'/'metrics.csv').read_text().splitlines()[1:]]
+    assert lr[0] == pytest.approx(1e-3 / 3) and max(lr) == pytest.approx(1e-3, rel=0.05) and lr[-1] < 1e-4
+    ha, hb = ([[float(v or 'nan') for v in r.split(',')[-4:]] for r in (tmp_path/x/'metrics.csv').read_text()
+               .splitlines()[1:]] for x in 'ab')
+    np.testing.assert_allclose(ha, hb, rtol=1e-3)                              # the same health, row by row
+
+
+def test_collapse_warning(data, tmp_path, monkeypatch):
+    "A collapsed embedding is a CollapseWarning at the end of the epoch; a healthy one is not."
+    monkeypatch.setattr(T, 'collapse_reason', lambda h: 'mean cosine 0.99 > 0.8')
+    with pytest.warns(T.CollapseWarning, match=r'vT, epoch 0, step \d+: the embedding has collapsed \(mean cosine'):
+        train_variant(data, 'vT', out=tmp_path/'c', epochs=1, **tiny(tmp_path))
+    monkeypatch.setattr(T, 'collapse_reason', lambda h: None)
+    with warnings.catch_warnings():
+        warnings.simplefilter('error', T.CollapseWarning)
+        train_variant(data, 'vT', out=tmp_path/'h', epochs=1, **tiny(tmp_path))
