@@ -8,7 +8,7 @@ TORCH ?= torch==2.13.0
 # Flags of notebook cells to run besides the plain ones: `cuda` where a GPU is present.
 CUDA_FLAG = $(shell $(BIN)/python -c "import torch; print('cuda' if torch.cuda.is_available() else '')" 2>/dev/null)
 
-.PHONY: demo test test-slow sync nbtest pytest bench docs readme clean
+.PHONY: demo test test-slow sync nbtest pytest bench research docs readme clean
 
 $(BIN)/.installed: settings.ini setup.py
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -46,9 +46,14 @@ test-slow: $(BIN)/.installed sync
 	$(BIN)/nbdev_test --n_workers 2 --timing --flags "slow $(CUDA_FLAG)"
 	$(BIN)/python -m pytest -q tests/
 
-## make bench: every bench/ script, each printing its table.
+## make bench: the speed benchmarks of bench/, each printing its table (minutes).
+RESEARCH_BENCH := bench/bench_calibration.py bench/bench_ablations.py
 bench: $(BIN)/.installed
-	@for f in bench/bench_*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done
+	@for f in $(filter-out $(RESEARCH_BENCH),$(wildcard bench/bench_*.py)); do echo "== $$f"; $(BIN)/python $$f || exit 1; done
+
+## make research: the world's calibration and the encoder's ablations, rewriting nbs/results/ (hours on a CPU).
+research: $(BIN)/.installed
+	@for f in $(RESEARCH_BENCH); do echo "== $$f"; $(BIN)/python $$f || exit 1; done
 
 ## make docs: the documentation site, offline, in docs/_site (nbdev's processors + nbconvert; no Quarto).
 ## A notebook on which nbdev's exec_show_docs fails is built from its stored show_doc outputs, with a warning.

@@ -14,8 +14,8 @@ from fastcore.script import anno_parser
 from .core import RadarError, cli, run_command
 from .radar import RadarScan
 from .cache import ImageGeometry
-from .model import build_encoder, encoder_checkpoint, load_encoder
-from .train import make_config, save_atomic
+from .model import encoder_checkpoint, load_encoder
+from .train import make_config, save_atomic, config_encoder
 
 # %% auto #0
 __all__ = ['META_KEY', 'random_run', 'export_metadata', 'example_images', 'export_onnx', 'export_torchscript', 'export_format',
@@ -30,7 +30,7 @@ def random_run(out:str|Path,        # the run folder to create
     "An untrained run folder (checkpoint.pt as the trainer writes it), for tests and benchmarks."
     cfg = make_config([], profile=profile, **overrides)
     torch.manual_seed(seed)
-    m = build_encoder(cfg.dim, cfg.channel_div, cfg.pool, cfg.head_bn)
+    m = config_encoder(cfg)                  # as the trainer builds it (batch norm, input standardisation)
     if isinstance(m.norm, torch.nn.BatchNorm1d):
         m.norm.running_var.uniform_(0.5, 2)
         m.norm.running_mean.normal_(0, 0.1)

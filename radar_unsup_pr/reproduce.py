@@ -23,8 +23,8 @@ from .figures import write_bar_charts
 from .simulate import DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH
 
 # %% auto #0
-__all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'PAPER', 'COMPARED', 'Split', 'check_split', 'read_split',
-           'read_manifest', 'write_manifest', 'check_experiment_out', 'world_folder', 'world_settings',
+__all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'PAPER', 'PAPER_F_SCORES', 'COMPARED', 'Split', 'check_split',
+           'read_split', 'read_manifest', 'write_manifest', 'check_experiment_out', 'world_folder', 'world_settings',
            'world_is_there', 'world_leftovers', 'default_world', 'training_key', 'stale_run', 'train_variants',
            'evaluate_one', 'direction_masks', 'recall_by_direction', 'result_row', 'results_rows', 'pct',
            'results_markdown', 'write_results', 'read_results', 'sequence_row', 'write_sequence_results',
@@ -363,6 +363,9 @@ PAPER = {  # Gadd, De Martini, Newman 2021, Figs. 3 and 4: {metric: {key: {varia
         1: dict(vT=97.37373737373738, vR=73.13131313131314, vTR=96.16161616161617, vTR2=98.38383838383838),
         2: dict(vT=98.7878787878788, vR=83.03030303030303, vTR=96.76767676767678, vTR2=99.19191919191918),
         3: dict(vT=99.19191919191918, vR=87.67676767676768, vTR=97.77777777777777, vTR2=99.19191919191918)}}
+
+# %% ../nbs/20_reproduce.ipynb #1565dae1
+PAPER_F_SCORES = {'F1': 0.60, 'F2': 0.55, 'F0.5': 0.63}   # Gadd, De Martini, Newman 2021, vTR2: the text on its Fig. 3
 
 # %% ../nbs/20_reproduce.ipynb #db2b7989
 COMPARED = (('Recall@1', 'recall_at_n', 1), ('Recall@2', 'recall_at_n', 2), ('Recall@3', 'recall_at_n', 3),
