@@ -20,11 +20,14 @@ from .evaluate import (foray_embeddings, evaluate_embeddings, add_sequence_resul
                                      locked, check_positions)
 from .localise import sequence_markdown, travel_directions, sequence_report
 from .figures import write_bar_charts
-from .simulate import DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH
+from .simulate import DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH, world_settings
+from .world import WorldConfig
+from .fmcw import SensorConfig
+from .drive import DriveConfig
 
 # %% auto #0
 __all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'PAPER', 'PAPER_F_SCORES', 'COMPARED', 'Split', 'check_split',
-           'read_split', 'read_manifest', 'write_manifest', 'check_experiment_out', 'world_folder', 'world_settings',
+           'read_split', 'read_manifest', 'write_manifest', 'check_experiment_out', 'world_folder', 'default_settings',
            'world_is_there', 'world_leftovers', 'default_world', 'training_key', 'stale_run', 'train_variants',
            'evaluate_one', 'direction_masks', 'recall_by_direction', 'result_row', 'results_rows', 'pct',
            'results_markdown', 'write_results', 'read_results', 'sequence_row', 'write_sequence_results',
@@ -123,27 +126,22 @@ def world_folder(out:Path, # the experiment folder
     return out/('world' if seed == 0 else f'world-seed{seed}')
 
 # %% ../nbs/20_reproduce.ipynb #2e12a6f6
-def world_settings(forays:int, km:float, seed:int, # the world's shape and seed
-                   train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
-                   **sensor,                        # `SensorConfig` overrides
-                  ) -> dict:                        # the entries of `world.json` that must match
-    "What the `world.json` of the default world of these settings records of them (as JSON reads it back)."
-    from radar_unsup_pr.fmcw import SensorConfig
-    from radar_unsup_pr.world import WorldConfig
-    from radar_unsup_pr.drive import DriveConfig
-    d = dict(seed=seed, forays=forays, train_length=train_length, world=asdict(WorldConfig(km=km)),
-             sensor=asdict(SensorConfig(**sensor)), drive=asdict(DriveConfig()))
-    return json.loads(json.dumps(d))
+def default_settings(forays:int, km:float, seed:int, # the world's shape and seed
+                     train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
+                     **sensor,                        # `SensorConfig` overrides
+                    ) -> dict:                        # the entries of `world.json` that must match
+    "`simulate.world_settings` of the default world of these settings (default town and driving)."
+    return world_settings(seed, forays, train_length, WorldConfig(km=km), SensorConfig(**sensor), DriveConfig())
 
 # %% ../nbs/20_reproduce.ipynb #5b7d1122
 def world_is_there(folder:Path, forays:int, km:float, seed:int, # the world's shape and seed
-                   train_length:float=TRAIN_LENGTH, **sensor) -> bool: # as `world_settings`
+                   train_length:float=TRAIN_LENGTH, **sensor) -> bool: # as `default_settings`
     "Whether `folder` holds the complete world of these settings (a message when a different one is there)."
     try:
         read_split(folder/'split.json', folder)
         meta = json.loads((folder/'world.json').read_text())
     except (RadarError, OSError, json.JSONDecodeError): return False
-    want = world_settings(forays, km, seed, train_length, **sensor)
+    want = default_settings(forays, km, seed, train_length, **sensor)
     differ = [k for k, v in want.items() if meta.get(k) != v]
     if not differ: return True
     print(f"{folder}: a different world is there (different {', '.join(differ)}); generating anew")

@@ -20,8 +20,8 @@ from .drive import DriveConfig, Trajectory, Vehicles, foray_path, drive, foray_v
 # %% auto #0
 __all__ = ['ORIGIN_NE', 'T0_US', 'DEFAULT_FORAYS', 'DEFAULT_KM', 'TRAIN_LENGTH', 'QUERY_SAME', 'read_trajectory', 'write_ins',
            'write_odometry', 'ForayPlan', 'plan_scans', 'render_foray_scan', 'finish_foray', 'query_turn', 'plan_foray',
-           'plan_world', 'plan_poses', 'render_forays', 'simulate_world', 'simulate_along', 'preset_geometry',
-           'record_preset', 'rupr_simulate', 'main']
+           'plan_world', 'plan_poses', 'render_forays', 'world_settings', 'simulate_world', 'simulate_along',
+           'preset_geometry', 'record_preset', 'rupr_simulate', 'main']
 
 # %% ../nbs/08_simulate.ipynb #6734e29d
 def _chain_odometry(x, y, yaw):
@@ -313,10 +313,18 @@ def _write_json(path:Path, obj):
     tmp.write_text(json.dumps(obj, indent=1, default=_jsonable))
     os.replace(tmp, path)
 
+def world_settings(seed:int, forays:int, train_length:float, # the world's seed and shape
+                   world_cfg:WorldConfig, sensor:SensorConfig, drive_cfg:DriveConfig, # its town, sensor, driving
+                  ) -> dict:  # as `world.json` records them, read back
+    "The settings of a simulated world as its `world.json` records them (what decides whether a world can be reused)."
+    d = dict(seed=seed, forays=forays, train_length=train_length, world=asdict(world_cfg), sensor=asdict(sensor),
+             drive=asdict(drive_cfg))
+    return json.loads(json.dumps(d, default=_jsonable))
+
 def _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg, train_length):
     "`world.json` (every parameter, the route's length), then `split.json` (which forays train, map, query)."
-    meta = dict(seed=seed, forays=forays, train_length=train_length, world=asdict(world.cfg), sensor=asdict(sensor),
-                drive=asdict(drive_cfg), route_m=world.route.length, origin_northing_easting=ORIGIN_NE)
+    meta = dict(world_settings(seed, forays, train_length, world.cfg, sensor, drive_cfg),
+                route_m=world.route.length, origin_northing_easting=ORIGIN_NE)
     _write_json(out / 'world.json', meta)
     _write_json(out / 'split.json', dict(train=[p.name for p in plans[:-2]], map='map', query='query'))
 
