@@ -6,8 +6,10 @@ and scores them as `rupr_reproduce` does (`metrics.recall_at_n` at 25 m overall,
 effective rank and mean cosine of the map embeddings (`loss.effective_rank`, `loss.mean_cosine`), the
 health of the trainer's 64 fixed training scans at the end, and the training seconds.
 
-    OMP_NUM_THREADS=1 nice -n 5 .venv/bin/python bench/bench_ablations.py [--world DIR] [--only NAME ...]
-        [--baselines raw fft_radvlad] [--threads 1] [--work /tmp/L-abl]
+    OMP_NUM_THREADS=1 nice -n 5 .venv/bin/python bench/bench_ablations.py [--world DIR] [--label NAME]
+        [--only NAME ...] [--baselines raw fft_radvlad] [--threads 1] [--work /tmp/L-abl]
+
+The world is `make demo`'s (runs/demo/world) unless --world names another; --label names it in the tables.
 
 Rows are appended to nbs/results/ablations.csv as each configuration finishes (a configuration already
 there for the same world is skipped, so the script can be run in pieces); the runs' metrics.csv rows go
@@ -56,7 +58,7 @@ CONFIGS = {
     'bn + data, vTR': ("bn + data, variant vTR", BEST, 'vTR', None),
     'before, vT': ("today's quick profile, variant vT", {}, 'vT', None),
 }
-COLS = ['world', 'name', 'variant', 'change', 'settings', 'train_forays', 'steps', 'threads', 'train_s', 'final_loss',
+COLS = ['world', 'world_label', 'name', 'variant', 'change', 'settings', 'train_forays', 'steps', 'threads', 'train_s', 'final_loss',
         'recall_at_1', 'recall_at_1_same', 'recall_at_1_reversed', 'n_same', 'n_reversed', 'map_effective_rank',
         'map_mean_cosine', 'health_effective_rank', 'health_mean_cosine', 'health_alignment', 'health_uniformity']
 
@@ -88,7 +90,7 @@ def scores(q, db, qf:Foray, mf:Foray) -> dict:
                 map_mean_cosine=mean_cosine(db.emb))
 
 
-def run_config(name:str, world:Path, split, work:Path, threads:int, steps=None) -> tuple[dict, list]:
+def run_config(name:str, world:Path, label:str, split, work:Path, threads:int, steps=None) -> tuple[dict, list]:
     "Train, embed and score one configuration: its row and its metrics.csv rows."
     change, over, variant, n_forays = CONFIGS[name]
     over = dict(over)
@@ -105,16 +107,16 @@ def run_config(name:str, world:Path, split, work:Path, threads:int, steps=None) 
     emb = lambda f: embed_foray(run, f, out=run/'emb'/f'{f.name}.npz', cache_dir=kw['cache_dir'], progress=False,
                                 strict=True)
     last = m[-1]
-    row = dict(world=str(world), name=name, variant=variant, change=change, settings=json.dumps(over | (
+    row = dict(world=str(world), world_label=label, name=name, variant=variant, change=change, settings=json.dumps(over | (
         {'epochs': epochs} if epochs != OLD_EPOCHS else {})), train_forays=len(train), steps=r['global_step'], threads=threads,
         train_s=round(float(last['elapsed_s']) if last['elapsed_s'] else wall, 1),
         final_loss=float(np.nanmean([float(x['loss']) for x in m[-5:]])),
         **scores(emb(qf), emb(mf), qf, mf), **{f'health_{k}': float(last[k]) for k in
                                                ('effective_rank', 'mean_cosine', 'alignment', 'uniformity')})
-    return row, [dict(world=str(world), name=name) | x for x in m]
+    return row, [dict(world=str(world), world_label=label, name=name) | x for x in m]
 
 
-def baseline_rows(names:list, world:Path, split, work:Path) -> list:
+def baseline_rows(names:list, world:Path, label:str, split, work:Path) -> list:
     "The baselines' Recall@1 on the same map and query (the quick profile's images), as rows of the table."
     mf, qf = Foray(world/split.map), Foray(world/split.query)
     rows = []
@@ -123,7 +125,7 @@ def baseline_rows(names:list, world:Path, split, work:Path) -> list:
         res = evaluate_one(b, mf, qf, work/'baselines', baseline=b, geometry=PROFILES['quick'].geometry,
                            progress=False, cache_dir=str(work/'cache'))
         d = res['recall_at_1_by_direction']
-        rows.append(dict(world=str(world), name=f'baseline {b}', variant='', change=f'baseline {b}', settings='{}',
+        rows.append(dict(world=str(world), world_label=label, name=f'baseline {b}', variant='', change=f'baseline {b}', settings='{}',
                          train_forays=0, steps=0, threads=0, train_s=round(time.perf_counter() - t, 1),
                          recall_at_1=res['recall_at_n'][1], recall_at_1_same=d['same'],
                          recall_at_1_reversed=d['reversed'], n_same=d['n_same'], n_reversed=d['n_reversed']))
@@ -131,15 +133,14 @@ def baseline_rows(names:list, world:Path, split, work:Path) -> list:
 
 
 def default_world() -> Path:
-    "World v2 once helper W has written its path to /work/W_WORLD_READY, else the old default world."
-    ready = Path('/work/W_WORLD_READY')
-    if ready.exists() and ready.read_text().strip(): return Path(ready.read_text().strip())
-    return ROOT/'data'/'world'
+    "The world of `make demo` (runs/demo/world)."
+    return ROOT/'runs'/'demo'/'world'
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument('--world', default=None, help='a world folder with split.json (default: see default_world)')
+    ap.add_argument('--world', default=None, help="a world folder with split.json (default: make demo's)")
+    ap.add_argument('--label', default=None, help="the world's name in the tables (default: its path)")
     ap.add_argument('--only', nargs='+', default=list(CONFIGS), help=f'configurations, of: {", ".join(CONFIGS)}')
     ap.add_argument('--baselines', nargs='*', default=[], help='baselines to score too (e.g. raw fft_radvlad)')
     ap.add_argument('--threads', type=int, default=1)
@@ -152,11 +153,12 @@ def main(argv=None):
     work = work/f"{world.name}-{hashlib.sha256(str(world.resolve()).encode()).hexdigest()[:8]}"
     done = done_names(out, str(world))
     todo = [b for b in a.baselines if f'baseline {b}' not in done]
-    if todo: append_rows(out, COLS, baseline_rows(todo, world, split, work))
+    label = a.label or str(world)
+    if todo: append_rows(out, COLS, baseline_rows(todo, world, label, split, work))
     for name in a.only:
         if name in done: continue
         t = time.time()
-        row, mrows = run_config(name, world, split, work, a.threads, a.steps)
+        row, mrows = run_config(name, world, label, split, work, a.threads, a.steps)
         append_rows(out, COLS, [row])
         append_rows(out.with_name('ablations_metrics.csv'), list(mrows[0]), mrows)
         print(f"{name:<32} R@1 {100 * row['recall_at_1']:5.1f} same {100 * row['recall_at_1_same']:5.1f} "

@@ -1,20 +1,20 @@
 """Calibration of the world's difficulty (issue 10, item 6): Recall@1 of the training-free baselines, query against map.
 
 For a list of cumulative configurations (the old physics, then each world-v2 change added in turn, through the
-switches and parameters of `WorldConfig` and `SensorConfig`), build the world of each seed, render its map and
+switches and parameters of `WorldConfig`, `SensorConfig` and `DriveConfig`), build the world of each seed, render its map and
 query forays only (`plan_world`, then `render_forays` on the last two plans), describe them with the package's
 baselines and score Recall@1 at 25 m over all queries, same-direction ones and reversed ones
 (`reproduce.recall_by_direction`). One row per configuration and seed goes to nbs/results/calibration.csv.
 
 usage: OMP_NUM_THREADS=1 python bench/bench_calibration.py [--km 0.6] [--seeds 0 1] [--only LABEL ...] [--out CSV]
+       [--lane-wander SD LENGTH]
 """
 import argparse, csv, os, shutil, sys, tempfile, time, warnings
 from dataclasses import replace
 from pathlib import Path
-import numpy as np
 from radar_unsup_pr.world import WorldConfig, make_world
 from radar_unsup_pr.fmcw import SensorConfig
-from radar_unsup_pr.drive import DriveConfig, Trajectory
+from radar_unsup_pr.drive import DriveConfig
 from radar_unsup_pr.simulate import plan_world, render_forays
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.baselines import foray_descriptors, baseline_metric
@@ -25,56 +25,46 @@ BASES = ('fft_radvlad', 'radvlad', 'scan_context', 'raw')
 # world v1: the parameters as they were before world v2 (the previous release's defaults)
 V1_WORLD = dict(styles=4, random_start=False, gap=(0., 2.5), p_back=0., facade_points=0.,
                 widths=(8., 10., 12., 16., 20.), setback=(0., 7.), furniture=6., p_street_trees=0.6)
+V1_DRIVE = dict(lane_wander=0.)
 V1_SENSOR = dict(heights=False, footprint=False, clutter_falloff=False, incidence_power=4., incidence_floor=0.03,
                  noise_level=2.6, noise_near=2.0, noise_ramp=0., noise_shape=2.0, noise_blur=(0.5, 3.))
-# cumulative changes: (label, what changed, world overrides, sensor overrides), each on top of the ones before;
+# cumulative changes: (label, what changed, world, sensor and drive overrides), each on top of the ones before;
 # the last is world v2, the defaults
 STEPS = [
-    ('v1', 'world v1 (the previous defaults)', {}, {}),
-    ('styles', '24 facade styles, each street side starting at a random lot', dict(styles=24, random_start=True), {}),
-    ('gaps', 'gaps of 0.5-6 m between lots', dict(gap=(0.5, 6.)), {}),
+    ('v1', 'world v1 (the previous defaults)', {}, {}, {}),
+    ('styles', '24 facade styles, each street side starting at a random lot', dict(styles=24, random_start=True), {}, {}),
+    ('gaps', 'gaps of 0.5-6 m between lots', dict(gap=(0.5, 6.)), {}, {}),
     ('heights', 'building heights, buildings behind lots, elevation shadows from a 2 m antenna',
-     dict(p_back=0.45), dict(heights=True)),
-    ('facade_points', 'point scatterers on facades, 3.5 m apart', dict(facade_points=3.5), {}),
-    ('footprint', 'facades at grazing incidence fill the beam over a stretch of range', {}, dict(footprint=True)),
+     dict(p_back=0.45), dict(heights=True), {}),
+    ('facade_points', 'point scatterers on facades, 3.5 m apart', dict(facade_points=3.5), {}, {}),
+    ('footprint', 'facades at grazing incidence fill the beam over a stretch of range', {}, dict(footprint=True), {}),
     ('ground', 'clutter falloff with grazing angle; rough facades (|cos|^2 above 0.12)', {},
-     dict(clutter_falloff=True, incidence_power=2., incidence_floor=0.12)),
+     dict(clutter_falloff=True, incidence_power=2., incidence_floor=0.12), {}),
     ('receiver', "the receiver's noise: lighter tails, the sensitivity-time ramp", {},
-     dict(noise_level=2.1, noise_near=4.5, noise_ramp=8., noise_shape=1.5, noise_blur=(0.25, 2.))),
+     dict(noise_level=2.1, noise_near=4.5, noise_ramp=8., noise_shape=1.5, noise_blur=(0.25, 2.)), {}),
     ('streets', 'narrower streets (8-14 m), setbacks of 0-3 m, denser street furniture and trees, '
-     'noise amplitude 2.3 (world v2)',
-     dict(widths=(8., 9., 10., 12., 14.), setback=(0., 3.), furniture=3., p_street_trees=0.8), dict(noise_level=2.3)),
+     'noise amplitude 2.3',
+     dict(widths=(8., 9., 10., 12., 14.), setback=(0., 3.), furniture=3., p_street_trees=0.8), dict(noise_level=2.3),
+     {}),
+    ('drive', "the vehicle wanders 0.35 m about its lane over 10 m, as the real drive's yaw rates (world v2)", {}, {},
+     dict(lane_wander=0.35, wander_length=10.)),
 ]
 
 def configs(steps=STEPS):
-    "The cumulative (label, change, WorldConfig overrides, SensorConfig overrides) of each step."
-    w, s, out = dict(V1_WORLD), dict(V1_SENSOR), []
-    for label, change, dw, ds in steps:
+    "The cumulative (label, change, WorldConfig, SensorConfig and DriveConfig overrides) of each step."
+    w, s, v, out = dict(V1_WORLD), dict(V1_SENSOR), dict(V1_DRIVE), []
+    for label, change, dw, ds, dv in steps:
         w.update(dw)
         s.update(ds)
-        out.append((label, change, dict(w), dict(s)))
+        v.update(dv)
+        out.append((label, change, dict(w), dict(s), dict(v)))
     return out
 
-def wander(plans, deg, lateral, seed):
-    "A measurement, not a default: each foray's heading wanders by `deg` and its lane by `lateral` m (smoothly)."
-    rng = np.random.default_rng([seed, 99])
-    for p in plans:
-        tr = p.traj
-        d = np.r_[0, np.cumsum(np.hypot(*np.diff(tr.xy, axis=0).T))]
-        def smooth(length):
-            g = np.arange(0, d[-1] + length, length / 4)
-            return np.interp(d, g, np.convolve(rng.normal(size=len(g)), np.ones(4) / 2, 'same'))
-        side = np.stack([np.sin(tr.heading), -np.cos(tr.heading)], 1)
-        p.traj = Trajectory(tr.t, tr.xy + lateral * smooth(60.)[:, None] * side, tr.heading + np.radians(deg) * smooth(40.))
-    return plans
-
-def render_map_query(out, wcfg, scfg, seed, wander_by=None):
-    "Build the world of `seed` and render its map and query forays into `out` (`wander_by`: (deg, m) or None)."
+def render_map_query(out, wcfg, scfg, dcfg, seed):
+    "Build the world of `seed` and render its map and query forays into `out`."
     world = make_world(wcfg, seed)
-    dc = DriveConfig()
-    plans = plan_world(world, 3, scfg, dc, seed)[-2:]
-    if wander_by: plans = wander(plans, *wander_by, seed)
-    render_forays(out, world, plans, scfg, dc, workers=1, progress=False)
+    plans = plan_world(world, 3, scfg, dcfg, seed)[-2:]
+    render_forays(out, world, plans, scfg, dcfg, workers=1, progress=False)
     return Foray(out / 'map'), Foray(out / 'query'), world.route.length
 
 def score(m, q, name, cache_dir):
@@ -88,15 +78,16 @@ def score(m, q, name, cache_dir):
     d = recall_by_direction(qq, db, q, m, metric=metric)
     return float(a[1]), d['same'], d['reversed'], d['n_same'], d['n_reversed']
 
-def run_one(label, change, w, s, seed, km, keep=None, wander_by=None):
+def run_one(label, change, w, s, v, seed, km, keep=None):
     "One row of the table."
     t = time.perf_counter()
     wcfg, scfg = replace(WorldConfig(km=km), **w).check(), replace(SensorConfig(), **s).check()
+    dcfg = replace(DriveConfig(), **v).check()
     d = Path(keep) if keep else Path(tempfile.mkdtemp(prefix='rupr-calib-'))
     if d.exists(): shutil.rmtree(d)
     d.mkdir(parents=True)
     try:
-        m, q, route = render_map_query(d, wcfg, scfg, seed, wander_by)
+        m, q, route = render_map_query(d, wcfg, scfg, dcfg, seed)
         t_render = time.perf_counter() - t
         row = dict(step=label, change=change, seed=seed, km=km, route_m=round(route), n_map=len(m), n_query=len(q))
         for b in BASES:
@@ -121,23 +112,26 @@ if __name__ == '__main__':
     ap.add_argument('--only', nargs='*', help="steps to run (default: all); the others' changes still accumulate")
     ap.add_argument('--out', default=str(Path(__file__).parent.parent / 'nbs' / 'results' / 'calibration.csv'))
     ap.add_argument('--keep', help="render into this folder and keep it (one step and seed)")
-    ap.add_argument('--wander', type=float, nargs=2, metavar=('DEG', 'M'),
-                    help="instead: world v2 with map and query headings and lanes wandering (a drive effect, measured)")
+    ap.add_argument('--lane-wander', type=float, nargs=2, metavar=('SD', 'LENGTH'),
+                    help="instead: world v2 with the lane wander of SD m over LENGTH m (a sensitivity, not a default)")
     a = ap.parse_args()
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     old = list(csv.DictReader(out.open())) if out.is_file() else []
     steps = configs()
-    if a.wander: steps = [(f'wander', f'world v2, headings wandering by {a.wander[0]:g} deg and lanes by {a.wander[1]:g} m '
-                                     '(a drive effect, measured; not a default)', steps[-1][2], steps[-1][3])]
-    for label, change, w, s in steps:
+    if a.lane_wander:
+        sd, length = a.lane_wander
+        steps = [(f'wander {sd:g}/{length:g}', f'world v2 but the lane wander {sd:g} m over {length:g} m '
+                  '(a sensitivity, not a default)', steps[-1][2], steps[-1][3],
+                  dict(lane_wander=sd, wander_length=length))]
+    for label, change, w, s, v in steps:
         if a.only and label not in a.only: continue
         for seed in a.seeds:
-            row = run_one(label, change, w, s, seed, a.km, a.keep, tuple(a.wander) if a.wander else None)
+            row = run_one(label, change, w, s, v, seed, a.km, a.keep)
             print(fmt(row), flush=True)
             old = [r for r in old if not (r['step'] == label and int(r['seed']) == seed)] + [row]
-            order = {**{c[0]: i for i, c in enumerate(STEPS)}, 'wander': len(STEPS)}
-            old.sort(key=lambda r: (order.get(r['step'], 99), int(r['seed'])))
+            order = {c[0]: i for i, c in enumerate(STEPS)}
+            old.sort(key=lambda r: (order.get(r['step'], len(STEPS)), r['step'], int(r['seed'])))
             with open(out, 'w', newline='') as fh:
                 wr = csv.DictWriter(fh, fieldnames=list(row))
                 wr.writeheader()

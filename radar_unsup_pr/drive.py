@@ -13,9 +13,9 @@ from .world import World, Route
 
 # %% auto #0
 __all__ = ['DriveConfig', 'Trajectory', 'path_heading', 'foray_path', 'along_route', 'street_speeds', 'cruise_wander',
-           'slow_stretches', 'cruise_speeds', 'speed_profile', 'junction_stops', 'dwell_times', 'drive',
-           'trajectory_speeds', 'odometry_speeds', 'speed_w1', 'speed_summary', 'moving_box', 'Vehicles',
-           'foray_vehicles']
+           'slow_stretches', 'cruise_speeds', 'speed_profile', 'junction_stops', 'dwell_times', 'lane_wander',
+           'wander_path', 'drive', 'trajectory_speeds', 'odometry_speeds', 'trajectory_yaw_rates', 'odometry_yaw_rates',
+           'speed_w1', 'speed_summary', 'moving_box', 'Vehicles', 'foray_vehicles']
 
 # %% ../nbs/07_drive.ipynb #7e6b10c3
 @dataclass
@@ -32,7 +32,9 @@ class DriveConfig:
     slow_length: tuple = (15., 50.) # ... and their length range (m)
     cruise_jitter: float = 0.29   # the cruise speed wanders by this fraction (standard deviation) ...
     jitter_length: float = 150.   # ... over about this many metres
-    lane: tuple = (1.5, 3.5)      # lateral offsets from the centre line to draw from (m)
+    lane: tuple = (1.5, 3.5)      # lateral offsets from the centre line to draw from (m) ...
+    lane_wander: float = 0.35     # ... about which the vehicle wanders by this much (m, standard deviation) ...
+    wander_length: float = 10.    # ... smoothly over about this many metres (a Gaussian's sigma along the path)
     p_parked: float = 0.35        # probability that a parking place is taken
     traffic_per_km: float = 6.    # moving vehicles per km of street
     ins_noise: float = 0.05       # INS position noise (m, white) ...
@@ -44,7 +46,7 @@ def check(self:DriveConfig):
     "Raise `RadarError` if a parameter is out of range; else return the configuration."
     if min(self.v_max) <= 0 or max(self.v_max) > 40:
         raise RadarError(f"DriveConfig.v_max must be in (0, 40] m/s, got {self.v_max}")
-    for k in ('a_acc', 'a_brake', 'a_lat', 'jitter_length'):
+    for k in ('a_acc', 'a_brake', 'a_lat', 'jitter_length', 'wander_length'):
         if not getattr(self, k) > 0: raise RadarError(f"DriveConfig.{k} must be > 0, got {getattr(self, k)}")
     if not 0 <= self.p_stop <= 1 or not 0 <= self.p_parked <= 1:
         raise RadarError("DriveConfig.p_stop and .p_parked must be in [0, 1]")
@@ -53,8 +55,8 @@ def check(self:DriveConfig):
         if not 0 < lo <= hi: raise RadarError(f"DriveConfig.{k} must be a range 0 < lo <= hi, got {getattr(self, k)}")
     if not 0 <= self.cruise_jitter < 1:
         raise RadarError(f"DriveConfig.cruise_jitter must be in [0, 1), got {self.cruise_jitter}")
-    if min(self.lane) < 0 or min(self.slowdowns, self.traffic_per_km, self.ins_noise, self.ins_drift) < 0:
-        raise RadarError("DriveConfig.lane, .slowdowns, .traffic_per_km and the INS noise must be >= 0")
+    if min(self.lane) < 0 or min(self.lane_wander, self.slowdowns, self.traffic_per_km, self.ins_noise, self.ins_drift) < 0:
+        raise RadarError("DriveConfig.lane, .lane_wander, .slowdowns, .traffic_per_km and the INS noise must be >= 0")
     return self
 
 # %% ../nbs/07_drive.ipynb #46c4336c
@@ -228,6 +230,28 @@ def _timing(d, s, v, dwell):
     return t_n, np.repeat(s, rep)
 
 # %% ../nbs/07_drive.ipynb #443bf48a
+def lane_wander(s:np.ndarray,    # (n,) arc lengths along the path (m), increasing, about evenly spaced
+                cfg:DriveConfig, # `lane_wander` (m) and `wander_length` (m)
+                rng:np.random.Generator, # random generator
+               ) -> np.ndarray:  # (n,) lateral offsets (m), to the left of travel
+    "A smooth lateral wander about the lane: white noise along the path, Gaussian-smoothed, of std `lane_wander`."
+    if cfg.lane_wander == 0 or len(s) < 2: return np.zeros(len(s))
+    k = cfg.wander_length / max(float(np.mean(np.diff(s))), 1e-3)     # the Gaussian's sigma in points
+    g = np.exp(-0.5 * (np.arange(-int(4 * k), int(4 * k) + 1) / k) ** 2)
+    w = np.convolve(rng.normal(0, 1, len(s) + 2 * len(g)), g / np.sqrt(np.sum(g ** 2)), 'same')
+    return cfg.lane_wander * w[len(g):len(g) + len(s)]
+
+# %% ../nbs/07_drive.ipynb #57e936d0
+def wander_path(path:np.ndarray,    # (n, 2) points of the path, every 0.5 m or so
+                cfg:DriveConfig,    # `lane_wander` and `wander_length`
+                rng:np.random.Generator, # random generator
+               ) -> np.ndarray:     # (n, 2) points
+    "The path moved sideways (to the left of travel) by `lane_wander`."
+    if cfg.lane_wander == 0: return path
+    s, h = np.r_[0, np.cumsum(np.hypot(*np.diff(path, axis=0).T))], path_heading(path)
+    return path + lane_wander(s, cfg, rng)[:, None] * np.stack([-np.sin(h), np.cos(h)], 1)
+
+# %% ../nbs/07_drive.ipynb #2cd20eb6
 def drive(path:np.ndarray,        # (n, 2) points of the path
           width:np.ndarray,       # (n,) street width along it (a U-turn: small)
           junction:np.ndarray,    # (n,) bool, junctions where the vehicle may stop
@@ -235,7 +259,8 @@ def drive(path:np.ndarray,        # (n, 2) points of the path
           rng:np.random.Generator, # random generator
           hz:float=50.,           # trajectory sampling rate
          ) -> Trajectory:
-    "Drive along `path`: cruise, slow behind traffic, brake for curves, U-turns and stops, dwell at some junctions."
+    "Drive along `path`: wander in the lane, cruise, slow in traffic, brake for curves and stops, dwell at some."
+    path = wander_path(path, cfg, rng)
     d = np.hypot(*np.diff(path, axis=0).T)
     s, h = np.r_[0, np.cumsum(d)], path_heading(path)
     stops = junction_stops(junction, cfg.p_stop, rng)
@@ -255,14 +280,35 @@ def trajectory_speeds(traj:Trajectory, # a drive
     return np.hypot(*np.diff(traj.at(t)[:, :2], axis=0).T) * rate
 
 # %% ../nbs/07_drive.ipynb #a3a7b72c
+def _odometry_steps(path):
+    "The columns x, y, yaw of a `gt/radar_odometry.csv` and each step's interval (s), checked to be positive."
+    src, dst = ODOMETRY_COLUMNS[:2]
+    c = read_csv(path, (src, dst, 'x', 'y', 'yaw'), integer=(src, dst))
+    dt = (c[src] - c[dst]) / 1e6
+    if not (dt > 0).all(): raise RadarError(f"{path}: {(dt <= 0).sum()} steps without a positive interval")
+    return c, dt
+
+# %% ../nbs/07_drive.ipynb #99b11582
 def odometry_speeds(path, # a `gt/radar_odometry.csv`
                    ) -> np.ndarray: # (n,) m/s, one per scan-to-scan step
     "A real drive's speeds, one per scan: each step of its radar odometry over the step's interval."
-    src, dst = ODOMETRY_COLUMNS[:2]
-    c = read_csv(path, (src, dst, 'x', 'y'), integer=(src, dst))
-    dt = (c[src] - c[dst]) / 1e6
-    if not (dt > 0).all(): raise RadarError(f"{path}: {(dt <= 0).sum()} steps without a positive interval")
+    c, dt = _odometry_steps(path)
     return np.hypot(c['x'], c['y']) / dt
+
+# %% ../nbs/07_drive.ipynb #a1bc909f
+def trajectory_yaw_rates(traj:Trajectory, # a drive
+                         rate:float=4.,   # samples per second (the radar's scans)
+                        ) -> np.ndarray:  # (n,) degrees per second, >= 0
+    "A drive's yaw rates sampled in time: the heading's change from each sample to the next, over the interval."
+    t = np.arange(0, traj.duration, 1 / rate)
+    return np.degrees(np.abs(np.diff(traj.at(t)[:, 2]))) * rate
+
+# %% ../nbs/07_drive.ipynb #2f9298c8
+def odometry_yaw_rates(path, # a `gt/radar_odometry.csv`
+                      ) -> np.ndarray: # (n,) degrees per second, >= 0, one per scan-to-scan step
+    "A real drive's yaw rates, one per scan: the size of each step's yaw over the step's interval."
+    c, dt = _odometry_steps(path)
+    return np.degrees(np.abs(c['yaw'])) / dt
 
 # %% ../nbs/07_drive.ipynb #d190d191
 def speed_w1(a:np.ndarray, b:np.ndarray, # two samples of speeds (m/s), of any lengths
