@@ -26,7 +26,7 @@ BASES = ('fft_radvlad', 'radvlad', 'scan_context', 'raw')
 V1_WORLD = dict(styles=4, random_start=False, gap=(0., 2.5), p_back=0., facade_points=0.,
                 widths=(8., 10., 12., 16., 20.), setback=(0., 7.), furniture=6., p_street_trees=0.6)
 V1_DRIVE = dict(lane_wander=0.)
-V1_SENSOR = dict(heights=False, footprint=False, clutter_falloff=False, incidence_power=4., incidence_floor=0.03,
+V1_SENSOR = dict(multipath_range_loss=False, heights=False, footprint=False, clutter_falloff=False, incidence_power=4., incidence_floor=0.03,
                  noise_level=2.6, noise_near=2.0, noise_ramp=0., noise_shape=2.0, noise_blur=(0.5, 3.))
 # cumulative changes: (label, what changed, world, sensor and drive overrides), each on top of the ones before;
 # the last is world v2, the defaults
@@ -46,8 +46,10 @@ STEPS = [
      'noise amplitude 2.3',
      dict(widths=(8., 9., 10., 12., 14.), setback=(0., 3.), furniture=3., p_street_trees=0.8), dict(noise_level=2.3),
      {}),
-    ('drive', "the vehicle wanders 0.35 m about its lane over 10 m, as the real drive's yaw rates (world v2)", {}, {},
+    ('drive', "the vehicle wanders 0.35 m about its lane over 10 m, as the real drive's yaw rates", {}, {},
      dict(lane_wander=0.35, wander_length=10.)),
+    ('ghosts', "multipath ghosts carry the range loss of their path, twice the direct one's (world v2)", {},
+     dict(multipath_range_loss=True), {}),
 ]
 
 def configs(steps=STEPS):

@@ -51,7 +51,8 @@ class SensorConfig:
     range_sigma: float = 0.4      # metres
     blur_gamma: float = 0.35      # both blurs act on amplitude^gamma (the receiver's log compression)
     multipath: bool = True        # ghosts at twice the range of strong reflectors
-    multipath_gain: float = 0.12  # their relative amplitude
+    multipath_gain: float = 0.12  # their relative amplitude ...
+    multipath_range_loss: bool = True # ... times the range loss of their longer path (twice the range)
     sidelobes: bool = True        # azimuth sidelobes of strong reflectors
     sidelobe_gain: float = 0.05   # their relative amplitude
     saturation: bool = True       # streaks along the whole range of azimuths with a strong reflector
@@ -413,7 +414,9 @@ def _strong_effects(sig, r, sensor, rng):
     "*Multipath*, *sidelobes* and *saturation* of the strong returns, added to `sig` (in place)."
     sat_amp = saturation_amplitude(sensor)
     strong = strong_returns(sig, sat_amp)
-    if sensor.multipath: sig += sensor.multipath_gain * multipath_ghosts(strong)
+    if sensor.multipath:                    # a ghost's path is twice as long: the range loss of 2r, not of r
+        extra = 2. ** -sensor.range_loss_power if sensor.multipath_range_loss and sensor.range_loss else 1.
+        sig += sensor.multipath_gain * extra * multipath_ghosts(strong)
     if sensor.sidelobes: sig += sidelobes(strong, sensor.sidelobe_gain)
     if sensor.saturation: sig += saturation_streaks(strong, r, sat_amp, rng)
     return sig
@@ -425,6 +428,8 @@ def _receiver_effects(sig, rays, sensor, rng):
     if sensor.near_field: sig += near_field(rays.r, len(sig), rng)
     if sensor.noise_floor: sig += noise_floor(rays.r, len(sig), sensor, rng)
     return sig
+
+
 
 # %% ../nbs/06_fmcw.ipynb #c14f555c
 def render_scan(world:World,        # the town
