@@ -51,11 +51,12 @@ def isif_loss(features:torch.Tensor, # (2B, D) L2-normalised embeddings: [first 
 
 # %% ../nbs/12_loss.ipynb #88f6e16e
 def effective_rank(z, # (n, D) embeddings (tensor or array)
+                   squared:bool=True, # the squared singular values (variance); False: Roy and Vetterli's own
                   ) -> float:
-    "exp of the entropy of the normalised squared singular values of the centred embeddings (Roy and Vetterli 2007)."
+    "exp of the entropy of the normalised squared (or plain) singular values of the centred embeddings."
     z = torch.as_tensor(z).double()
     if z.ndim != 2 or len(z) < 2: raise RadarError(f"effective_rank: needs (n >= 2, D) embeddings, got {tuple(z.shape)}")
-    s2 = torch.linalg.svdvals(z - z.mean(0)) ** 2
+    s2 = torch.linalg.svdvals(z - z.mean(0)) ** (2 if squared else 1)
     if s2.sum() <= 0: return 1.0
     p = s2 / s2.sum()
     p = p[p > 0]

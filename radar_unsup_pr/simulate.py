@@ -158,7 +158,7 @@ def finish_foray(out, plan, sensor, drive_cfg):
     return final
 
 # %% ../nbs/08_simulate.ipynb #f3168b0e
-DEFAULT_FORAYS = 8    # the default world: 6 training forays, the map and the query
+DEFAULT_FORAYS = 12   # the default world: 10 training forays, the map and the query
 DEFAULT_KM = 0.6      # ... round a route of about this many km
 TRAIN_LENGTH = 0.5    # ... each training foray driving this fraction of it
 QUERY_SAME = 0.75     # ... and the query this fraction of its scans in the map's direction

@@ -52,7 +52,7 @@ class Profile:
 # %% ../nbs/13_train.ipynb #3daec151
 PROFILES = {
     'paper': Profile('paper'),
-    'quick': Profile('quick', epochs=3, geometry=ImageGeometry(64, 2.0), channel_div=4, bn=True,
+    'quick': Profile('quick', epochs=2, geometry=ImageGeometry(64, 2.0), channel_div=4, bn=True,
                      input_norm='data'),
 }
 
