@@ -155,7 +155,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--world', default=None, help="a world folder with split.json (default: make demo's)")
     ap.add_argument('--label', default=None, help="the world's name in the tables (default: its path)")
-    ap.add_argument('--only', nargs='+', default=list(CONFIGS), help=f'configurations, of: {", ".join(CONFIGS)}')
+    ap.add_argument('--only', nargs='*', default=list(CONFIGS),
+                    help=f'configurations (none: only the --baselines), of: {", ".join(CONFIGS)}')
     ap.add_argument('--baselines', nargs='*', default=[], help='baselines to score too (e.g. raw fft_radvlad)')
     ap.add_argument('--threads', type=int, default=1)
     ap.add_argument('--work', default='/tmp/L-abl', help='runs, caches and embeddings')
