@@ -55,7 +55,8 @@ def check(self:DriveConfig):
         if not 0 < lo <= hi: raise RadarError(f"DriveConfig.{k} must be a range 0 < lo <= hi, got {getattr(self, k)}")
     if not 0 <= self.cruise_jitter < 1:
         raise RadarError(f"DriveConfig.cruise_jitter must be in [0, 1), got {self.cruise_jitter}")
-    if min(self.lane) < 0 or min(self.lane_wander, self.slowdowns, self.traffic_per_km, self.ins_noise, self.ins_drift) < 0:
+    if min(self.lane) < 0 or min(self.lane_wander, self.slowdowns, self.traffic_per_km, self.ins_noise,
+                                 self.ins_drift) < 0:
         raise RadarError("DriveConfig.lane, .lane_wander, .slowdowns, .traffic_per_km and the INS noise must be >= 0")
     return self
 
