@@ -47,7 +47,7 @@ test-slow: $(BIN)/.installed sync
 	$(BIN)/python -m pytest -q tests/
 
 ## make bench: the speed benchmarks of bench/, each printing its table (minutes).
-RESEARCH_BENCH := bench/bench_calibration.py bench/bench_ablations.py
+RESEARCH_BENCH := bench/bench_calibration.py bench/bench_ablations.py bench/bench_turns.py
 bench: $(BIN)/.installed
 	@for f in $(filter-out $(RESEARCH_BENCH),$(wildcard bench/bench_*.py)); do echo "== $$f"; $(BIN)/python $$f || exit 1; done
 

@@ -28,7 +28,7 @@ from radar_unsup_pr.reproduce import read_split, recall_by_direction, evaluate_o
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT/'nbs'/'results'
 OLD = dict(profile='quick', bn=False, input_norm='none', head_bn=True, lr=3e-4, warmup=0, schedule='constant',
-           channel_div=4, temperature=0.1, cart_width=64, cart_resolution=2.0, batch_size=12)   # today's quick profile,
+           channel_div=4, temperature=0.1, cart_width=64, cart_resolution=2.0, batch_size=12, turns=1)  # the quick profile,
 OLD_EPOCHS = 3                                                                          # whatever `quick` becomes
 BEST = dict(bn=True, input_norm='data')
 
@@ -67,6 +67,15 @@ CONFIGS = {
     'bn + data, 128 px at 1 m, channel_div 8': ("bn + data, 128 px images of the same 128 m square, VGG-19 at an "
                                                 "eighth width", BEST | dict(cart_width=128, cart_resolution=1.0,
                                                                             channel_div=8), 'vTR2', None),
+    'bn + data, 96 px, 1 epoch': ("bn + data, 96 px images of the same 128 m square, one epoch instead of three",
+                                  BEST | dict(cart_width=96, cart_resolution=128 / 96, epochs=1), 'vTR2', None),
+    'bn + data, 80 px, 1 epoch': ("bn + data, 80 px images of the same 128 m square, one epoch instead of three",
+                                  BEST | dict(cart_width=80, cart_resolution=128 / 80, epochs=1), 'vTR2', None),
+    'bn + data, 2 epochs, 2 turns': ("bn + data, two epochs, the embedding pooled over the image and its half turn",
+                                     BEST | dict(epochs=2, turns=2), 'vTR2', None),
+    'bn + data, 96 px, 1 epoch, 2 turns': ("bn + data, 96 px, one epoch, the embedding pooled over the image and its "
+                                           "half turn", BEST | dict(cart_width=96, cart_resolution=128 / 96, epochs=1,
+                                                                    turns=2), 'vTR2', None),
     'bn + data, vT': ("bn + data, variant vT", BEST, 'vT', None),
     'bn + data, vR': ("bn + data, variant vR", BEST, 'vR', None),
     'bn + data, vTR': ("bn + data, variant vTR", BEST, 'vTR', None),

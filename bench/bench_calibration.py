@@ -7,7 +7,7 @@ baselines and score Recall@1 at 25 m over all queries, same-direction ones and r
 (`reproduce.recall_by_direction`). One row per configuration and seed goes to nbs/results/calibration.csv.
 
 usage: OMP_NUM_THREADS=1 python bench/bench_calibration.py [--km 0.6] [--seeds 0 1] [--only LABEL ...] [--out CSV]
-       [--lane-wander SD LENGTH]
+       [--vary FIELD=VALUE ...]
 """
 import argparse, csv, os, shutil, sys, tempfile, time, warnings
 from dataclasses import replace
@@ -62,6 +62,19 @@ def configs(steps=STEPS):
         out.append((label, change, dict(w), dict(s), dict(v)))
     return out
 
+def sensitivity(settings:list, last:tuple) -> tuple:
+    "The step of world v2 (`last`) with `FIELD=VALUE` settings changed, each routed to the config that has the field."
+    w, s, v = dict(last[2]), dict(last[3]), dict(last[4])
+    fields = [(w, WorldConfig(km=1)), (s, SensorConfig()), (v, DriveConfig())]
+    for kv in settings:
+        k, _, val = kv.partition('=')
+        home = [d for d, c in fields if hasattr(c, k)]
+        if not home or not val: sys.exit(f"--vary {kv}: expected FIELD=VALUE with a field of WorldConfig, SensorConfig "
+                                         "or DriveConfig")
+        home[0][k] = type(getattr(next(c for d, c in fields if d is home[0]), k))(float(val))
+    label = ' '.join(settings)
+    return (label, f'world v2 but {label} (a sensitivity, not a default)', w, s, v)
+
 def render_map_query(out, wcfg, scfg, dcfg, seed):
     "Build the world of `seed` and render its map and query forays into `out`."
     world = make_world(wcfg, seed)
@@ -114,18 +127,15 @@ if __name__ == '__main__':
     ap.add_argument('--only', nargs='*', help="steps to run (default: all); the others' changes still accumulate")
     ap.add_argument('--out', default=str(Path(__file__).parent.parent / 'nbs' / 'results' / 'calibration.csv'))
     ap.add_argument('--keep', help="render into this folder and keep it (one step and seed)")
-    ap.add_argument('--lane-wander', type=float, nargs=2, metavar=('SD', 'LENGTH'),
-                    help="instead: world v2 with the lane wander of SD m over LENGTH m (a sensitivity, not a default)")
+    ap.add_argument('--vary', nargs='+', metavar='FIELD=VALUE',
+                    help="instead: world v2 with these fields of WorldConfig, SensorConfig or DriveConfig changed "
+                         "(a sensitivity, not a default), e.g. lane_wander=0.5 wander_length=10")
     a = ap.parse_args()
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     old = list(csv.DictReader(out.open())) if out.is_file() else []
     steps = configs()
-    if a.lane_wander:
-        sd, length = a.lane_wander
-        steps = [(f'wander {sd:g}/{length:g}', f'world v2 but the lane wander {sd:g} m over {length:g} m '
-                  '(a sensitivity, not a default)', steps[-1][2], steps[-1][3],
-                  dict(lane_wander=sd, wander_length=length))]
+    if a.vary: steps = [sensitivity(a.vary, steps[-1])]
     for label, change, w, s, v in steps:
         if a.only and label not in a.only: continue
         for seed in a.seeds:

@@ -18,11 +18,12 @@ from .database import exact_search
 
 # %% auto #0
 __all__ = ['BASELINES', 'IMAGENET_MEAN', 'IMAGENET_STD', 'VLAD_BINS', 'VLAD_NEAR_RANGE', 'VLAD_CLUSTERS', 'VLAD_SAMPLES',
-           'check_baseline', 'default_baselines', 'raw_pixels', 'part_edges', 'ring_key', 'scan_context',
-           'ScanContextDistance', 'scan_context_exhaustive', 'scan_context_shortlist', 'scan_context_search',
-           'seeded_vgg_init', 'VGG19Descriptor', 'vlad_geometry', 'azimuth_descriptors', 'nearest_centre',
-           'kmeans_plusplus', 'segment_sums', 'kmeans', 'vlad', 'fits_on_map', 'vlad_fft', 'map_codebook',
-           'vlad_descriptors', 'baseline_metric', 'cache_descriptors', 'vgg19_descriptors', 'foray_descriptors']
+           'check_baseline', 'default_baselines', 'area_weights', 'raw_pixels', 'part_edges', 'ring_key',
+           'scan_context', 'ScanContextDistance', 'scan_context_exhaustive', 'scan_context_shortlist',
+           'scan_context_search', 'seeded_vgg_init', 'VGG19Descriptor', 'vlad_geometry', 'azimuth_descriptors',
+           'nearest_centre', 'kmeans_plusplus', 'segment_sums', 'kmeans', 'vlad', 'fits_on_map', 'vlad_fft',
+           'map_codebook', 'vlad_descriptors', 'baseline_metric', 'cache_descriptors', 'vgg19_descriptors',
+           'foray_descriptors']
 
 # %% ../nbs/17_baselines.ipynb #e6e3bbf2
 BASELINES = {  # name -> (what it is, whether it needs a weights file, in the default reproduction)
@@ -48,18 +49,29 @@ def default_baselines() -> tuple:
     return tuple(b for b, (_, weights, default) in BASELINES.items() if default and not weights)
 
 # %% ../nbs/17_baselines.ipynb #21fdc292
+def area_weights(width:int, # input pixels
+                 size:int,  # output pixels, <= width
+                ) -> np.ndarray: # (size, width) float64, rows summing to 1
+    "How much of each input pixel each output pixel covers, when `size` pixels span the same length as `width`."
+    edges = np.arange(size + 1) * width / size
+    lo, hi = np.maximum(edges[:-1, None], np.arange(width)), np.minimum(edges[1:, None], np.arange(width) + 1)
+    return np.clip(hi - lo, 0, None) * size / width
+
+# %% ../nbs/17_baselines.ipynb #1801586e
 def raw_pixels(images:np.ndarray, # (n, W, W) or (n, 1, W, W) Cartesian images
-               size:int|None=None, # area-average down to size x size first (None: full resolution)
+               size:int|None=None, # area-average down to size x size first, any ratio (None: full resolution)
               ) -> np.ndarray:     # (n, size^2) float32, unit rows
     "Raw pixels as a descriptor (cosine similarity = Euclidean distance of unit rows)."
     x = np.asarray(images, np.float32)
     if x.ndim == 4: x = x[:, 0]
     if x.ndim != 3: raise RadarError(f"raw_pixels: expected (n, W, W) images, got shape {x.shape}")
     if size is not None and size != x.shape[-1]:
-        f = x.shape[-1] // size
-        if f * size != x.shape[-1]:
-            raise RadarError(f"raw_pixels: size {size} must divide the image width {x.shape[-1]}")
-        x = x.reshape(len(x), size, f, size, f).mean((2, 4))
+        W = x.shape[-1]
+        if not 1 <= size <= W: raise RadarError(f"raw_pixels: size {size} must be in 1..{W} (the image width)")
+        if W % size:                                                  # any ratio: area weights
+            a = area_weights(W, size).astype(np.float32)
+            x = np.einsum('iy,nyx,jx->nij', a, x, a)
+        else: x = x.reshape(len(x), size, W // size, size, W // size).mean((2, 4))   # whole blocks
     x = x.reshape(len(x), -1) + 1e-6   # an empty image still has a direction
     return l2_normalise(x, 'raw pixels')
 

@@ -169,9 +169,10 @@ def file_digest(path:str|Path) -> str:
 # %% ../nbs/14_embed.ipynb #2fa59db2
 def model_digest(checkpoint, # a checkpoint file, a run folder, or a `torch.nn.Module`
                 ) -> str:
-    "The SHA-256 of a checkpoint file (a run folder's checkpoint.pt), or of an encoder's class and weights."
+    "The SHA-256 of a checkpoint file (a run folder's checkpoint.pt), or of an encoder's class, settings and weights."
     if isinstance(checkpoint, torch.nn.Module):
         h = hashlib.sha256(type(checkpoint).__name__.encode())
+        h.update(json.dumps(getattr(checkpoint, 'init_kwargs', None), sort_keys=True, default=str).encode())
         for k, v in checkpoint.state_dict().items():
             h.update(k.encode())
             h.update(v.detach().cpu().contiguous().numpy().tobytes())

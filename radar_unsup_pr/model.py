@@ -14,8 +14,8 @@ from .core import RadarError
 from .cache import ImageGeometry
 
 # %% auto #0
-__all__ = ['VGG19_CFG', 'INPUT_NORMS', 'vgg19_features', 'vgg_init_', 'check_input_norm', 'RadarEncoder', 'load_vgg19_weights',
-           'build_encoder', 'encoder_checkpoint', 'read_checkpoint', 'load_encoder']
+__all__ = ['VGG19_CFG', 'INPUT_NORMS', 'vgg19_features', 'vgg_init_', 'check_input_norm', 'RadarEncoder', 'quarter_turns',
+           'load_vgg19_weights', 'build_encoder', 'encoder_checkpoint', 'read_checkpoint', 'load_encoder']
 
 # %% ../nbs/11_model.ipynb #1995b417
 VGG19_CFG = [64, 64, 'M', 128, 128, 'M', 256, 256, 256, 256, 'M',
@@ -76,12 +76,15 @@ class RadarEncoder(nn.Module):
                                         # or each by its own mean and standard deviation ('image')
                  input_mean:float=0.0,  # the training images' mean (for 'data')
                  input_std:float=1.0,   # their standard deviation (for 'data')
+                 turns:int=1,           # in eval mode, pool the embedding over this many evenly spaced
+                                        # quarter-turn rotations of each image: 1 (none), 2 or 4
                 ):
         super().__init__()
         if pool not in ('avg', 'max'): raise RadarError(f"pool must be 'avg' or 'max', got {pool!r}")
+        if turns not in (1, 2, 4): raise RadarError(f"turns must be 1, 2 or 4, got {turns!r}")
         check_input_norm(input_norm, input_mean, input_std)
         self.dim, self.channel_div, self.rgb, self.pool, self.head_bn = dim, channel_div, rgb, pool, head_bn
-        self.bn, self.input_norm = bn, input_norm
+        self.bn, self.input_norm, self.turns = bn, input_norm, turns
         self.input_mean, self.input_std = float(input_mean), float(input_std)
         self.features = vgg19_features(3 if rgb else 1, channel_div, bn)
         self.norm = nn.BatchNorm1d(512 // channel_div) if head_bn else nn.Identity()
@@ -102,22 +105,43 @@ def standardise(self:RadarEncoder, x:torch.Tensor, # (n, 1, H, W) images in [0, 
 
 # %% ../nbs/11_model.ipynb #279cb2b6
 @patch
-def forward(self:RadarEncoder, x:torch.Tensor, # (n, 1, H, W) images in [0, 1]
-           ) -> torch.Tensor:                  # (n, dim) unit-norm embeddings (float32)
-    "Embed images: features, global pooling, the head, L2 normalisation."
-    if x.ndim != 4 or x.shape[1] != 1:
-        raise RadarError(f"RadarEncoder expects (n, 1, H, W) images, got {tuple(x.shape)}")
+def embed_images(self:RadarEncoder, x:torch.Tensor, # (n, 1, H, W) images in [0, 1]
+                ) -> torch.Tensor:                  # (n, dim) unit-norm embeddings (float32)
+    "One embedding per image as it is: features, global pooling, the head, L2 normalisation."
     x = self.standardise(x)
     if self.rgb: x = x.expand(-1, 3, -1, -1)
     h = self.features(x)
     h = h.mean((2, 3)) if self.pool == 'avg' else h.amax((2, 3))
     return F.normalize(self.fc(self.norm(h.float())).float(), dim=1)
 
+# %% ../nbs/11_model.ipynb #26f324ae
+def quarter_turns(x:torch.Tensor, # (n, C, H, W) images
+                  k:int,          # quarter turns, counter-clockwise as displayed (0-3)
+                 ) -> torch.Tensor:
+    "`torch.rot90(x, k, (2, 3))` from flips and a transpose, which ONNX can export."
+    k %= 4
+    if k == 0: return x
+    if k == 2: return x.flip((2, 3))
+    return x.flip(3).transpose(2, 3) if k == 1 else x.transpose(2, 3).flip(3)
+
+# %% ../nbs/11_model.ipynb #1eb290ef
+@patch
+def forward(self:RadarEncoder, x:torch.Tensor, # (n, 1, H, W) images in [0, 1]
+           ) -> torch.Tensor:                  # (n, dim) unit-norm embeddings (float32)
+    "Embed images; in eval mode with `turns` > 1, the normalised mean over that many turns of each image."
+    if x.ndim != 4 or x.shape[1] != 1:
+        raise RadarError(f"RadarEncoder expects (n, 1, H, W) images, got {tuple(x.shape)}")
+    if self.training or self.turns == 1: return self.embed_images(x)
+    if self.turns == 4 and x.shape[2] != x.shape[3]:
+        raise RadarError(f"RadarEncoder(turns=4) needs square images, got {tuple(x.shape)}")
+    z = self.embed_images(torch.cat([quarter_turns(x, k * 4 // self.turns) for k in range(self.turns)]))
+    return F.normalize(z.view(self.turns, -1, z.shape[1]).mean(0), dim=1)
+
 # %% ../nbs/11_model.ipynb #6e9cc206
 @patch(as_prop=True)
 def init_kwargs(self:RadarEncoder) -> dict:
     "The constructor arguments that rebuild this encoder."
-    names = ('dim', 'channel_div', 'rgb', 'pool', 'head_bn', 'bn', 'input_norm', 'input_mean', 'input_std')
+    names = ('dim', 'channel_div', 'rgb', 'pool', 'head_bn', 'bn', 'input_norm', 'input_mean', 'input_std', 'turns')
     return {k: getattr(self, k) for k in names}
 
 # %% ../nbs/11_model.ipynb #b8c9de7f
@@ -155,10 +179,11 @@ def build_encoder(dim:int=128,                   # embedding dimension
                   input_norm:str='none',         # 'none', 'data' or 'image' (see `RadarEncoder`)
                   input_mean:float=0.0,          # the training images' mean (for 'data')
                   input_std:float=1.0,           # their standard deviation (for 'data')
+                  turns:int=1,                   # turns pooled in eval mode: 1, 2 or 4 (see `RadarEncoder`)
                  ) -> RadarEncoder:
     "A new encoder to train: freshly initialised, or with three channels and the weights in `pretrained`."
     m = RadarEncoder(dim, channel_div, rgb=pretrained is not None, pool=pool, head_bn=head_bn, bn=bn,
-                     input_norm=input_norm, input_mean=input_mean, input_std=input_std)
+                     input_norm=input_norm, input_mean=input_mean, input_std=input_std, turns=turns)
     if pretrained is not None: load_vgg19_weights(m, pretrained)
     return m
 

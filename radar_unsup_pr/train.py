@@ -48,6 +48,8 @@ class Profile:
                                               # and std ('data'), or each by its own ('image')
     warmup: int = 0                           # optimiser steps of linear learning-rate warm-up
     schedule: str = 'constant'                # the learning rate after warm-up: 'constant' or 'cosine' (to 0)
+    turns: int = 1                            # turns of each image the eval-mode embedding is pooled over:
+                                              # 1 (the paper's), 2 or 4 (`RadarEncoder`)
 
 # %% ../nbs/13_train.ipynb #3daec151
 PROFILES = {
@@ -119,6 +121,7 @@ CHECKS = {   # setting -> (test of its value, what it must be)
     'input_norm': (lambda v: v in INPUT_NORMS, ', '.join(map(repr, INPUT_NORMS))),
     'warmup': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
     'schedule': (lambda v: v in ('constant', 'cosine'), "'constant' or 'cosine'"),
+    'turns': (lambda v: v in (1, 2, 4), "1, 2 or 4"),
     'health_scans': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
     'amp': (lambda v: isinstance(v, bool), "true or false"),
     'device': (lambda v: v in ('auto', 'cpu', 'cuda'), "'auto', 'cpu' or 'cuda'"),
@@ -265,12 +268,12 @@ def input_stats(caches:list, # the training forays' caches
     return float(x.mean()), float(x.std())
 
 # %% ../nbs/13_train.ipynb #4d0f6697
-def config_encoder(cfg:TrainConfig,  # dim, channel_div, pool, head_bn, pretrained, bn, input_norm
+def config_encoder(cfg:TrainConfig,  # dim, channel_div, pool, head_bn, pretrained, bn, input_norm, turns
                    stats:tuple=(0.0, 1.0), # the input (mean, std) for input_norm='data'
                   ) -> RadarEncoder:
     "A new encoder built as `cfg` says."
     return build_encoder(cfg.dim, cfg.channel_div, cfg.pool, cfg.head_bn, cfg.pretrained, cfg.bn, cfg.input_norm,
-                         *stats)
+                         *stats, turns=cfg.turns)
 
 # %% ../nbs/13_train.ipynb #9be7b1c1
 def health_batch(cfg:TrainConfig, caches:list, # the run's settings and training caches
