@@ -27,9 +27,10 @@ from radar_unsup_pr.reproduce import read_split, recall_by_direction, evaluate_o
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT/'nbs'/'results'
+# the quick profile as it was when the ablations began, whatever `quick` becomes
 OLD = dict(profile='quick', bn=False, input_norm='none', head_bn=True, lr=3e-4, warmup=0, schedule='constant',
-           channel_div=4, temperature=0.1, cart_width=64, cart_resolution=2.0, batch_size=12, turns=1)  # the quick profile,
-OLD_EPOCHS = 3                                                                          # whatever `quick` becomes
+           channel_div=4, temperature=0.1, cart_width=64, cart_resolution=2.0, batch_size=12, turns=1)
+OLD_EPOCHS = 3
 BEST = dict(bn=True, input_norm='data')
 
 # name -> (what changes, in words; settings on top of today's quick profile; variant; training forays (None: all))
@@ -69,10 +70,6 @@ CONFIGS = {
                                                                             channel_div=8), 'vTR2', None),
     'bn + data, 96 px, 1 epoch': ("bn + data, 96 px images of the same 128 m square, one epoch instead of three",
                                   BEST | dict(cart_width=96, cart_resolution=128 / 96, epochs=1), 'vTR2', None),
-    'bn + data, 80 px, 1 epoch': ("bn + data, 80 px images of the same 128 m square, one epoch instead of three",
-                                  BEST | dict(cart_width=80, cart_resolution=128 / 80, epochs=1), 'vTR2', None),
-    'bn + data, 2 epochs, 2 turns': ("bn + data, two epochs, the embedding pooled over the image and its half turn",
-                                     BEST | dict(epochs=2, turns=2), 'vTR2', None),
     'bn + data, 96 px, 1 epoch, 2 turns': ("bn + data, 96 px, one epoch, the embedding pooled over the image and its "
                                            "half turn", BEST | dict(cart_width=96, cart_resolution=128 / 96, epochs=1,
                                                                     turns=2), 'vTR2', None),

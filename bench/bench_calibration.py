@@ -68,10 +68,11 @@ def sensitivity(settings:list, last:tuple) -> tuple:
     fields = [(w, WorldConfig(km=1)), (s, SensorConfig()), (v, DriveConfig())]
     for kv in settings:
         k, _, val = kv.partition('=')
-        home = [d for d, c in fields if hasattr(c, k)]
-        if not home or not val: sys.exit(f"--vary {kv}: expected FIELD=VALUE with a field of WorldConfig, SensorConfig "
-                                         "or DriveConfig")
-        home[0][k] = type(getattr(next(c for d, c in fields if d is home[0]), k))(float(val))
+        home = next(((d, c) for d, c in fields if hasattr(c, k)), None)
+        if home is None or not val:
+            sys.exit(f"--vary {kv}: expected FIELD=VALUE with a field of WorldConfig, SensorConfig or DriveConfig")
+        d, c = home
+        d[k] = type(getattr(c, k))(float(val))          # the field's own type (float, int or bool)
     label = ' '.join(settings)
     return (label, f'world v2 but {label} (a sensitivity, not a default)', w, s, v)
 

@@ -7,34 +7,28 @@ turns (`turns=4`; the model chapter's `RadarEncoder`). The weights are the run's
 EXPERIMENT is an output folder of `rupr_reproduce` (its experiment.json, runs/ and the world it names), by default
 `runs/demo`, the folder of `make demo`. Rows for the same label are replaced; the training chapter reads the CSV.
 """
-import argparse, csv, json, sys, warnings
+import argparse, csv, json, sys
 from pathlib import Path
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.embed import embed_foray, load_model
-from radar_unsup_pr.metrics import recall_at_n
-from radar_unsup_pr.reproduce import read_split, recall_by_direction, read_results
+from radar_unsup_pr.reproduce import read_split, read_results
+from bench_ablations import scores      # Recall@1 overall and by direction, and the map's health, as the ablations
 
 ROOT = Path(__file__).resolve().parents[1]
 COLS = ['label', 'world_seed', 'variant', 'turns', 'recall_at_1', 'recall_at_1_same', 'recall_at_1_reversed',
-        'n_same', 'n_reversed', 'best_baseline', 'best_baseline_recall_at_1']
+        'n_same', 'n_reversed', 'map_effective_rank', 'map_mean_cosine', 'best_baseline', 'best_baseline_recall_at_1']
 
 def experiment_world(exp:Path) -> Path:
     "The world (data folder) an experiment folder was run on."
     d = Path(json.loads((exp/'experiment.json').read_text())['data'])
-    for cand in (d, exp.parent.parent/d, exp/d.name):
+    for cand in (d, exp/d.name):                       # as run (relative to where it ran), or inside the folder
         if (cand/'split.json').is_file(): return cand
     sys.exit(f"{exp}: cannot find its world {d} (with split.json)")
 
 def score(model, geometry, mf:Foray, qf:Foray, cache_dir) -> dict:
-    "Recall@1 at 25 m of map against query, overall and by direction, embedding with `model` as it is."
+    "The scores of map against query, embedding both with `model` as it is (its turns included)."
     kw = dict(geometry=geometry, cache_dir=cache_dir, progress=False, strict=True)
-    db, q = embed_foray(model, mf, **kw), embed_foray(model, qf, **kw)
-    with warnings.catch_warnings():
-        warnings.simplefilter('ignore')
-        r = recall_at_n(q.emb, db.emb, q.xy, db.xy, ns=(1,), radius=25.0)
-    d = recall_by_direction(q, db, qf, mf)
-    return dict(recall_at_1=float(r[1]), recall_at_1_same=d['same'], recall_at_1_reversed=d['reversed'],
-                n_same=d['n_same'], n_reversed=d['n_reversed'])
+    return scores(embed_foray(model, qf, **kw), embed_foray(model, mf, **kw), qf, mf)
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
