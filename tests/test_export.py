@@ -24,7 +24,8 @@ def scans_of_every_sensor():
             load_scan(o/'boreas-rt'/'test_frame.png', sensor='boreas-rt'),
             load_scan(o/'radiate-tiny-foggy'/'Navtech_Polar'/'000001.png', sensor='radiate')]
 
-@pytest.fixture(scope='module', params=[('quick', {}), ('paper', dict(channel_div=8))], ids=['quick', 'paper-256px'])
+@pytest.fixture(scope='module', params=[('quick', {}), ('quick', dict(turns=2)), ('paper', dict(channel_div=8))],
+                ids=['quick', 'quick-half-turn', 'paper-256px'])
 def run_dir(request, tmp_path_factory):
     profile, kw = request.param
     return random_run(tmp_path_factory.mktemp('run')/profile, profile, seed=3, **kw)
