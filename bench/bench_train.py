@@ -1,6 +1,7 @@
 """Training speed: images/s of the training step on the CPU for the quick and paper profiles, the data
 pipeline's samples/s on its own (it must deliver >= 5x what training consumes), and, where CUDA is
-present, the paper profile on the GPU with bf16 autocast and channels_last (issue 11 asks for at least
+present, the paper profile on the GPU with bf16 autocast (the encoder's convolutions are channels last
+everywhere; issue 11 asks for at least
 2,000 images/s on an H100), plain and with batch norm (`bn`).
 
     .venv/bin/python bench/bench_train.py [--quick-steps 20] [--paper-steps 2] [--gpu-steps 30]
@@ -32,10 +33,8 @@ def train_rate(cfg, sampler, caches, device, steps, amp):
     "Images per second of forward + loss + backward + Adam step, on batches prepared beforehand."
     torch.manual_seed(0)
     model = config_encoder(cfg).to(device)
-    if amp: model = model.to(memory_format=torch.channels_last)
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
     xs = [load_batch(caches, sampler.batch(0, k % sampler.steps_per_epoch), device) for k in range(min(steps + 1, 8))]
-    if amp: xs = [x.contiguous(memory_format=torch.channels_last) for x in xs]
     def step(x):
         with torch.autocast('cuda', dtype=torch.bfloat16, enabled=amp): z = model(x)
         loss = isif_loss(z, cfg.temperature)

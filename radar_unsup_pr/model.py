@@ -91,6 +91,7 @@ class RadarEncoder(nn.Module):
         if head_bn: nn.init.zeros_(self.norm.running_var)
         self.fc = nn.Linear(512 // channel_div, dim)
         vgg_init_(self)
+        self.features.to(memory_format=torch.channels_last)   # faster convolutions (below)
 
 # %% ../nbs/11_model.ipynb #68b52b7f
 @patch

@@ -77,7 +77,7 @@ class TrainConfig(Profile):
     pretrained: str|None = None         # torchvision VGG-19 state dict to start from (channel_div=1 only)
     cache_dir: str|None = None          # where polar caches go (default ~/.cache/radar_unsup_pr)
     device: str = 'auto'                # 'auto' (CUDA if present), 'cpu' or 'cuda'
-    amp: bool = True                    # bf16 autocast and channels_last on CUDA
+    amp: bool = True                    # bf16 autocast on CUDA (the encoder is channels last everywhere)
     threads: int|None = None            # CPU threads per rank (default: cores / local ranks)
     log_every: int = 10                 # steps between metric rows
     prefetch: int = 3                   # batches prepared ahead by a background thread
@@ -443,7 +443,7 @@ class Run:
     model: RadarEncoder
     net: torch.nn.Module      # the model, or it in DistributedDataParallel
     opt: torch.optim.Optimizer
-    amp: bool                 # bf16 autocast and channels_last
+    amp: bool                 # bf16 autocast
     per_epoch: int            # steps per epoch
     total: int                # steps of the whole run
     info: dict                # facts about the run (config.json's `run`)
@@ -540,7 +540,6 @@ def setup_run(cfg:TrainConfig,   # the full configuration
     torch.manual_seed(cfg.seed)
     model = config_encoder(cfg, stats).to(device)
     amp = device.type == 'cuda' and cfg.amp
-    if amp: model = model.to(memory_format=torch.channels_last)
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
     info = dict(n_forays=len(forays), n_instances=len(sampler.pool), steps_per_epoch=per_epoch,
                 world_size=d.world, device=str(device), torch=torch.__version__, total_steps=total,
@@ -561,7 +560,6 @@ def train_step(run:Run, x:torch.Tensor, # the batch's images
                e:int, s:int,            # its epoch and step (for messages)
               ) -> float:               # the loss, averaged over ranks
     "One optimiser step on the images `x`; a `RadarError` if the loss is not finite."
-    if run.amp: x = x.contiguous(memory_format=torch.channels_last)
     with torch.autocast('cuda', dtype=torch.bfloat16, enabled=run.amp):
         z = run.net(x)
     loss = isif_loss(z, run.cfg.temperature)
