@@ -18,9 +18,9 @@ ROOT = Path(__file__).resolve().parents[1]
 COLS = ['label', 'world_seed', 'variant', 'turns', 'recall_at_1', 'recall_at_1_same', 'recall_at_1_reversed',
         'n_same', 'n_reversed', 'map_effective_rank', 'map_mean_cosine', 'best_baseline', 'best_baseline_recall_at_1']
 
-def experiment_world(exp:Path) -> Path:
-    "The world (data folder) an experiment folder was run on."
-    d = Path(json.loads((exp/'experiment.json').read_text())['data'])
+def experiment_world(exp:Path, meta:dict) -> Path:
+    "The world (data folder) that experiment folder `exp`, whose experiment.json holds `meta`, was run on."
+    d = Path(meta['data'])
     for cand in (d, exp/d.name):                       # as run (relative to where it ran), or inside the folder
         if (cand/'split.json').is_file(): return cand
     sys.exit(f"{exp}: cannot find its world {d} (with split.json)")
@@ -42,7 +42,7 @@ def main(argv=None):
         print(f"skipped: no {exp/'experiment.json'} (run `make demo` or rupr_reproduce --out {exp} first)")
         return 0
     meta = json.loads((exp/'experiment.json').read_text())
-    world = experiment_world(exp)
+    world = experiment_world(exp, meta)
     split = read_split(world/'split.json', world)
     mf, qf = Foray(world/split.map), Foray(world/split.query)
     label = a.label or f"world seed {meta.get('world_seed', 0)}"

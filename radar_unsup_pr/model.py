@@ -81,7 +81,8 @@ class RadarEncoder(nn.Module):
                 ):
         super().__init__()
         if pool not in ('avg', 'max'): raise RadarError(f"pool must be 'avg' or 'max', got {pool!r}")
-        if turns not in (1, 2, 4): raise RadarError(f"turns must be 1, 2 or 4, got {turns!r}")
+        if isinstance(turns, (bool, float)) or turns not in (1, 2, 4):
+            raise RadarError(f"turns must be 1, 2 or 4, got {turns!r}")
         check_input_norm(input_norm, input_mean, input_std)
         self.dim, self.channel_div, self.rgb, self.pool, self.head_bn = dim, channel_div, rgb, pool, head_bn
         self.bn, self.input_norm, self.turns = bn, input_norm, turns

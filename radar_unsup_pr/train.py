@@ -121,7 +121,7 @@ CHECKS = {   # setting -> (test of its value, what it must be)
     'input_norm': (lambda v: v in INPUT_NORMS, ', '.join(map(repr, INPUT_NORMS))),
     'warmup': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
     'schedule': (lambda v: v in ('constant', 'cosine'), "'constant' or 'cosine'"),
-    'turns': (lambda v: v in (1, 2, 4), "1, 2 or 4"),
+    'turns': (lambda v: _is_int(v) and v in (1, 2, 4), "1, 2 or 4"),
     'health_scans': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
     'amp': (lambda v: isinstance(v, bool), "true or false"),
     'device': (lambda v: v in ('auto', 'cpu', 'cuda'), "'auto', 'cpu' or 'cuda'"),
