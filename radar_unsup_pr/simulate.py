@@ -13,15 +13,15 @@ from .core import RadarError, cli, run_command
 from .sensors import get_sensor
 from .radar import save_scan
 from .poses import INS_COLUMNS, ODOMETRY_COLUMNS, read_csv, read_ins
-from .world import WorldConfig, World, make_world, world_along
+from .world import WorldConfig, World, make_world, world_along, foray_world
 from .fmcw import SensorConfig, render_scan, sensor_effects
 from .drive import DriveConfig, Trajectory, Vehicles, foray_path, drive, foray_vehicles, along_route
 
 # %% auto #0
 __all__ = ['ORIGIN_NE', 'T0_US', 'DEFAULT_FORAYS', 'DEFAULT_KM', 'TRAIN_LENGTH', 'QUERY_SAME', 'read_trajectory', 'write_ins',
-           'write_odometry', 'ForayPlan', 'plan_scans', 'render_foray_scan', 'finish_foray', 'query_turn', 'plan_foray',
-           'plan_world', 'plan_poses', 'render_forays', 'world_settings', 'simulate_world', 'simulate_along',
-           'preset_geometry', 'record_preset', 'rupr_simulate', 'main']
+           'write_odometry', 'ForayPlan', 'plan_scans', 'foray_town', 'render_foray_scan', 'finish_foray', 'query_turn',
+           'plan_foray', 'plan_world', 'plan_poses', 'render_forays', 'world_settings', 'simulate_world',
+           'simulate_along', 'preset_geometry', 'record_preset', 'rupr_simulate', 'main']
 
 # %% ../nbs/08_simulate.ipynb #6734e29d
 def _chain_odometry(x, y, yaw):
@@ -122,9 +122,21 @@ def plan_scans(traj, t0_us, sensor, rng):
     return t0_us + np.round(st * 1e6).astype(np.int64)
 
 # %% ../nbs/08_simulate.ipynb #d305aded
+_TOWNS = {}   # (plan name, seed) -> (world, the town as that foray finds it): the last two made in this process
+
+def foray_town(world:World, plan:ForayPlan) -> World:
+    "The town as the foray of `plan` finds it, made once (`world.foray_world`, seeded by the plan)."
+    key = (plan.name, tuple(plan.seed))
+    if key not in _TOWNS or _TOWNS[key][0] is not world:         # the world is held, so its id is not reused
+        while len(_TOWNS) >= 2: _TOWNS.pop(next(iter(_TOWNS)))
+        _TOWNS[key] = (world, foray_world(world, list(plan.seed) + [11]))
+    return _TOWNS[key][1]
+
+# %% ../nbs/08_simulate.ipynb #c7c187cf
 def render_foray_scan(world, plan, sensor, i):
-    "Render scan `i` of a foray plan (deterministic: its generator is seeded by the plan and `i`)."
+    "Render scan `i` of a foray plan in the town as it finds it (deterministic: seeded by the plan and `i`)."
     rng = np.random.default_rng(list(plan.seed) + [7, i])
+    world = foray_town(world, plan)
     A, period = sensor.azimuths, 1e6 / sensor.rate
     jit = rng.normal(0, 15, A)
     jit[0] = 0                                              # the first azimuth's time is the scan's
@@ -409,7 +421,7 @@ def record_preset(forays:list, # folders written by the simulator
 
 # %% ../nbs/08_simulate.ipynb #912cad79
 def _run(out, forays, km, seed, force, workers, trajectory, max_scans, preset, bins, resolution, azimuths,
-         junctions, progress, off, train_length=TRAIN_LENGTH):
+         junctions, progress, off, train_length=TRAIN_LENGTH, town:dict|None=None):
     "Check the flags and simulate; the foray folders written (with their sensor preset recorded)."
     bad = set(off) - set(sensor_effects())
     if bad: raise RadarError(f"unknown sensor effect(s) {sorted(bad)}; known: {sorted(sensor_effects())}")
@@ -417,7 +429,7 @@ def _run(out, forays, km, seed, force, workers, trajectory, max_scans, preset, b
     if max_scans is not None and max_scans < 1: raise RadarError(f"--max-scans must be >= 1, got {max_scans}")
     geometry = preset_geometry(preset, bins, resolution, azimuths)
     sensor = SensorConfig(**geometry, **{k: False for k in off}).check()
-    wc = WorldConfig(km=km, junctions=junctions).check()
+    wc = WorldConfig(km=km, junctions=junctions, **(town or {})).check()
     if trajectory: done = [simulate_along(trajectory, out, seed=seed, world_cfg=wc, sensor=sensor,
                                           max_scans=max_scans, force=force, workers=workers, progress=progress)[0]]
     else: done = simulate_world(out, forays, seed, wc, sensor, force=force, workers=workers, progress=progress,
@@ -452,10 +464,14 @@ def rupr_simulate(out:str,           # output folder (must be empty unless --for
                   progress:bool=True, # show a progress bar (--no-progress: none)
                   train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
                   off:Param("switch sensor effects off: " + ', '.join(sensor_effects()), str, nargs='*')=None,
+                  leaf_loss:float=0., # per foray, its trees have lost a share of their leaves drawn in [0, this]
+                  facade_change:float=0., # per foray, the fraction of 10 m squares of facade it finds changed
+                  furniture_change:float=0., # per foray, the fraction of poles, signs and bollards it finds gone
                  ):
     "Simulate radar forays through a synthetic town, in the Oxford Radar RobotCar layout."
     try: done = _run_cleanly(out, forays, km, seed, force, workers, trajectory, max_scans, sensor, bins,
-                             resolution, azimuths, junctions, progress, off or [], train_length)
+                             resolution, azimuths, junctions, progress, off or [], train_length,
+                             dict(leaf_loss=leaf_loss, facade_change=facade_change, furniture_change=furniture_change))
     except RadarError as e:
         print(f"rupr_simulate: error: {e}", file=sys.stderr)
         sys.exit(2)

@@ -4,7 +4,7 @@
 
 # %% ../nbs/05_world.ipynb #ff5d386d
 from __future__ import annotations
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import heapq
 import numpy as np
 import cv2
@@ -12,10 +12,12 @@ from fastcore.basics import patch
 from .core import RadarError
 
 # %% auto #0
-__all__ = ['REFL_MAX', 'OPAQUE', 'HEIGHT_UNIT', 'WorldConfig', 'resample', 'offset', 'Streets', 'street_grid', 'Route',
-           'make_route', 'World', 'road_mask', 'Layout', 'log_uniform', 'lay_out', 'ground_clutter', 'open_ground',
-           'draw_trees', 'draw_buildings', 'facade_texture', 'clear_carriageways', 'draw_poles', 'draw_kerbs',
-           'facade_normals', 'draw_facade_points', 'rasterise', 'make_world', 'world_along', 'show_world']
+__all__ = ['REFL_MAX', 'OPAQUE', 'HEIGHT_UNIT', 'TREE_ATT', 'POLE_ATT', 'BARE_TREE_ATT', 'BARE_TREE_DIM', 'FACADE_SQUARE',
+           'FACADE_SHIFT', 'WorldConfig', 'resample', 'offset', 'Streets', 'street_grid', 'Route', 'make_route',
+           'World', 'road_mask', 'Layout', 'log_uniform', 'lay_out', 'ground_clutter', 'open_ground', 'draw_trees',
+           'draw_buildings', 'facade_texture', 'clear_carriageways', 'draw_poles', 'draw_kerbs', 'facade_normals',
+           'draw_facade_points', 'rasterise', 'make_world', 'world_along', 'show_world', 'shed_leaves',
+           'change_facades', 'remove_furniture', 'foray_world']
 
 # %% ../nbs/05_world.ipynb #8a6cd982
 @dataclass
@@ -54,6 +56,9 @@ class WorldConfig:
     clutter_grain: float = 0.3    # its grain (m): smaller is more speckly
     clutter_sparsity: float = 0.02 # offset of the clutter threshold: larger is sparser
     clutter: float = 1.4          # strength of the diffuse ground clutter (0 = none)
+    leaf_loss: float = 0.         # per foray: its trees have lost a fraction in [0, leaf_loss] of their leaves (seasons)
+    facade_change: float = 0.     # per foray: the fraction of 10 m squares whose facades it finds changed (refits, scaffolding)
+    furniture_change: float = 0.  # per foray: the fraction of poles, signs and bollards it finds gone
 
 # %% ../nbs/05_world.ipynb #91f9c896
 def _check_ranges(cfg:WorldConfig):
@@ -67,7 +72,7 @@ def _check_ranges(cfg:WorldConfig):
         raise RadarError(f"WorldConfig.junctions must be 0 or >= 2, got {cfg.junctions}")
     if cfg.styles < 1: raise RadarError(f"WorldConfig.styles must be >= 1, got {cfg.styles}")
     if cfg.facade_points < 0: raise RadarError(f"WorldConfig.facade_points must be >= 0, got {cfg.facade_points}")
-    for k in ('p_curve', 'p_drop', 'p_street_trees', 'p_back'):
+    for k in ('p_curve', 'p_drop', 'p_street_trees', 'p_back', 'leaf_loss', 'facade_change', 'furniture_change'):
         if not 0 <= getattr(cfg, k) <= 1: raise RadarError(f"WorldConfig.{k} must be in [0, 1]")
 
 # %% ../nbs/05_world.ipynb #cf59d38d
@@ -291,6 +296,8 @@ def make_route(streets:Streets, # the street network
 REFL_MAX = 255
 OPAQUE = 255
 HEIGHT_UNIT = 0.25   # metres per step of the height grid
+TREE_ATT = 22        # the attenuation code of a tree in leaf (0.35 Np/m)
+POLE_ATT = 120       # ... and of a pole, sign or bollard
 
 # %% ../nbs/05_world.ipynb #34d175fc
 @dataclass
@@ -498,7 +505,7 @@ def draw_trees(refl:np.ndarray, att:np.ndarray, # (H, W) grids, painted in place
     for cen, r in trees:
         pc, rr = _px(cen[None], origin, cell)[0], max(int(round(r / cell)), 1)
         cv2.circle(refl, (int(pc[0]), int(pc[1])), rr, int(rng.integers(55, 95)), -1)
-        cv2.circle(att, (int(pc[0]), int(pc[1])), rr, 22, -1)
+        cv2.circle(att, (int(pc[0]), int(pc[1])), rr, TREE_ATT, -1)
         if height is not None:
             cv2.circle(height, (int(pc[0]), int(pc[1])), rr, int(rng.uniform(*tree_height) / HEIGHT_UNIT), -1)
 
@@ -547,7 +554,7 @@ def draw_poles(refl:np.ndarray, att:np.ndarray, # (H, W) grids, painted in place
     if not poles: return
     pp = _inside(poles, origin, cell, refl.shape)
     refl[pp[:, 1], pp[:, 0]] = 255
-    att[pp[:, 1], pp[:, 0]] = 120
+    att[pp[:, 1], pp[:, 0]] = POLE_ATT
     if height is not None:
         height[pp[:, 1], pp[:, 0]] = (rng.uniform(*pole_height, len(pp)) / HEIGHT_UNIT).astype(np.uint8)
 
@@ -652,3 +659,55 @@ def show_world(world:World, # the town
     ax.set_xlabel('easting y (m)')
     ax.set_ylabel('northing x (m)')
     return ax
+
+# %% ../nbs/05_world.ipynb #6f9a6d9b
+BARE_TREE_ATT = 8     # the attenuation code of a tree without leaves (0.13 Np/m)
+BARE_TREE_DIM = 20    # ... and how much lower its reflectivity code is than in leaf
+
+def shed_leaves(refl:np.ndarray, att:np.ndarray, # (H, W) grids, changed in place
+                loss:float,                     # the fraction of the leaves lost, in [0, 1]
+               ):
+    "Trees that have lost `loss` of their leaves: their reflectivity and attenuation codes moved that far towards bare."
+    t = att == TREE_ATT
+    refl[t] = np.maximum(refl[t] - np.round(loss * BARE_TREE_DIM), 1).astype(np.uint8)
+    att[t] = np.round(TREE_ATT - loss * (TREE_ATT - BARE_TREE_ATT)).astype(np.uint8)
+
+# %% ../nbs/05_world.ipynb #dc4d252f
+FACADE_SQUARE = 10.   # the side (m) of the squares in which facades change together ...
+FACADE_SHIFT = 40     # ... by a reflectivity code drawn in [-FACADE_SHIFT, FACADE_SHIFT]
+
+def change_facades(refl:np.ndarray, att:np.ndarray, # (H, W) grids (reflectivity changed in place)
+                   cell:float,         # grid cell size (m)
+                   frac:float,         # the fraction of squares that change
+                   rng:np.random.Generator):
+    "The facades of a fraction `frac` of the grid's `FACADE_SQUARE` squares, each given a reflectivity shift of its own."
+    k = max(int(round(FACADE_SQUARE / cell)), 1)
+    shape = (-(-refl.shape[0] // k), -(-refl.shape[1] // k))
+    shift = np.where(rng.random(shape) < frac, rng.integers(-FACADE_SHIFT, FACADE_SHIFT + 1, shape), 0)
+    i, j = np.nonzero(att == OPAQUE)
+    refl[i, j] = np.clip(refl[i, j] + shift[i // k, j // k], 1, 255).astype(np.uint8)
+
+# %% ../nbs/05_world.ipynb #05b8e531
+def remove_furniture(refl:np.ndarray, att:np.ndarray, height:np.ndarray|None, # (H, W) grids, changed in place
+                     frac:float,       # the fraction of poles, signs and bollards gone
+                     rng:np.random.Generator):
+    "Street furniture taken away: a fraction `frac` of its cells emptied."
+    i, j = np.nonzero(att == POLE_ATT)
+    gone = rng.random(len(i)) < frac
+    for g in (refl, att) + ((height,) if height is not None else ()): g[i[gone], j[gone]] = 0
+
+# %% ../nbs/05_world.ipynb #e4d1b33f
+def foray_world(world:World, # the town
+                seed:list,   # the foray's random-generator seed
+               ) -> World:   # the town as this foray finds it (`world` itself when nothing changes)
+    "The town as one foray finds it: its trees' leaves, changed facades and street furniture drawn from `world.cfg`."
+    c = world.cfg
+    if not (c.leaf_loss or c.facade_change or c.furniture_change): return world
+    rng = np.random.default_rng(seed)
+    loss, r_fac, r_fur = rng.uniform(0, c.leaf_loss), *rng.spawn(2)
+    refl, att = world.refl.copy(), world.att.copy()
+    height = None if world.height is None else world.height.copy()
+    if loss: shed_leaves(refl, att, loss)
+    if c.facade_change: change_facades(refl, att, c.cell, c.facade_change, r_fac)
+    if c.furniture_change: remove_furniture(refl, att, height, c.furniture_change, r_fur)
+    return replace(world, refl=refl, att=att, height=height)

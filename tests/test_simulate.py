@@ -37,6 +37,17 @@ def test_cli_tiny_world(tmp_path):
     a, b = find_forays(out)[0], find_forays(out2)[0]
     np.testing.assert_array_equal(a[3].power, b[3].power)
 
+def test_town_changing_between_forays(tmp_path):
+    "`--leaf-loss`, `--facade-change`, `--furniture-change`: recorded, and the forays see other towns than without them."
+    flags = ['--leaf-loss', '1', '--facade-change', '0.5', '--furniture-change', '0.5']
+    main([str(tmp_path / 'changed'), *TINY, *flags]); main([str(tmp_path / 'plain'), *TINY])
+    meta = json.loads((tmp_path / 'changed' / 'world.json').read_text())['world']
+    assert (meta['leaf_loss'], meta['facade_change'], meta['furniture_change']) == (1.0, 0.5, 0.5)
+    assert json.loads((tmp_path / 'changed' / 'query' / 'foray.json').read_text())['world']['facade_change'] == 0.5
+    a, b = find_forays(tmp_path / 'changed'), find_forays(tmp_path / 'plain')
+    np.testing.assert_array_equal(a[0].timestamps, b[0].timestamps)       # the same drives ...
+    assert (a[0][3].power != b[0][3].power).mean() > 0.001               # ... through another town
+
 def test_console_script_exit_status(tmp_path):
     "The installed `rupr_simulate` exits 0 on success (a console script hands `main`'s value to `sys.exit`)."
     exe = Path(sys.executable).with_name('rupr_simulate')
@@ -54,7 +65,8 @@ def test_refuses_non_empty_out(tmp_path):
 
 @pytest.mark.parametrize('args, msg', [(['--forays', '0'], 'at least 3'), (['--forays', '2'], 'at least 3'),
                                        (['--km', '-1'], 'km'), (['--resolution', '0'], 'resolution'),
-                                       (['--off', 'nonsense'], 'unknown sensor effect')])
+                                       (['--off', 'nonsense'], 'unknown sensor effect'),
+                                       (['--leaf-loss', '-0.1'], 'leaf_loss must be in [0, 1]')])
 def test_bad_parameters(tmp_path, args, msg, capsys):
     out = tmp_path / 'w'
     with pytest.raises(SystemExit): main([str(out), *TINY, *args])
