@@ -7,7 +7,7 @@ baselines and score Recall@1 at 25 m over all queries, same-direction ones and r
 (`reproduce.recall_by_direction`). One row per configuration and seed goes to nbs/results/calibration.csv.
 
 usage: OMP_NUM_THREADS=1 python bench/bench_calibration.py [--km 0.6] [--seeds 0 1] [--only LABEL ...] [--out CSV]
-       [--vary FIELD=VALUE ...]
+       [--vary FIELD=VALUE ...]   (a tuple field as FIELD=V1,V2,...)
 """
 import argparse, csv, os, shutil, sys, tempfile, time, warnings
 from dataclasses import replace
@@ -72,7 +72,9 @@ def sensitivity(settings:list, last:tuple) -> tuple:
         if home is None or not val:
             sys.exit(f"--vary {kv}: expected FIELD=VALUE with a field of WorldConfig, SensorConfig or DriveConfig")
         d, c = home
-        d[k] = type(getattr(c, k))(float(val))          # the field's own type (float, int or bool)
+        kind = type(getattr(c, k))                      # the field's own type: a tuple as VALUE,VALUE,...
+        try: d[k] = tuple(float(x) for x in val.split(',')) if kind is tuple else kind(float(val))
+        except ValueError: sys.exit(f"--vary {kv}: {val!r} is not {'numbers' if kind is tuple else 'a number'}")
     label = ' '.join(settings)
     return (label, f'world v2 but {label} (a sensitivity, not a default)', w, s, v)
 
@@ -130,7 +132,7 @@ if __name__ == '__main__':
     ap.add_argument('--keep', help="render into this folder and keep it (one step and seed)")
     ap.add_argument('--vary', nargs='+', metavar='FIELD=VALUE',
                     help="instead: world v2 with these fields of WorldConfig, SensorConfig or DriveConfig changed "
-                         "(a sensitivity, not a default), e.g. lane_wander=0.5 wander_length=10")
+                         "(a sensitivity, not a default), e.g. lane_wander=0.5 wander_length=10 or widths=10,12,14")
     a = ap.parse_args()
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -76,11 +76,13 @@ def test_resume_drops_rows_logged_after_the_checkpoint(data, tmp_path):
     kw = TINY | dict(cache_dir=str(tmp_path/'cache'), log_every=1)
     train_variant(data, 'vT', out=out, steps=3, progress=False, **kw)
     (out/'DONE').unlink()                                     # as if killed after two more logged steps
-    with open(out/'metrics.csv', 'a') as fh: fh.write('0,4,4,9.9,1,0.0003,1\n0,5,5,9.9,1,0.0003,1\n')
+    stale = ['0,4,4,9.9,1,0.0003,1', '0,5,5,9.9,1,0.0003,1']
+    with open(out/'metrics.csv', 'a') as fh: fh.write(''.join(f'{r}\n' for r in stale))
     train_variant(data, 'vT', out=out, steps=6, resume=True, progress=False, **kw)
-    steps = [int(r.split(',')[2]) for r in (out/'metrics.csv').read_text().splitlines()[1:]]
+    rows = (out/'metrics.csv').read_text().splitlines()[1:]
+    steps = [int(r.split(',')[2]) for r in rows]
     assert steps == [0, 1, 2, 3, 4, 5, 6], steps                 # step 0: the health before training
-    assert '9.9' not in (out/'metrics.csv').read_text()
+    assert not set(stale) & set(rows) and all(r.split(',')[3] != '9.9' for r in rows)   # the stale rows' losses are gone
 
 
 # --- item 7: --out a file or unwritable, the cache folder unwritable
