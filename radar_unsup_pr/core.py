@@ -9,7 +9,7 @@ import os, sys
 from fastcore.script import call_parse, anno_parser
 
 # %% auto #0
-__all__ = ['RadarError', 'shared_data', 'cli', 'underscored', 'run_command']
+__all__ = ['RadarError', 'shared_data', 'cli', 'underscored', 'run_command', 'command_help']
 
 # %% ../nbs/00_core.ipynb #d5ae5d9e
 class RadarError(ValueError):
@@ -46,3 +46,8 @@ def run_command(f, prog:str, argv:list|None=None):
     args.pop('xtra', None)
     out = f(**args)
     return out if given else None
+
+# %% ../nbs/00_core.ipynb #fd64846f
+def command_help(f, prog:str) -> str:
+    "The `--help` of the `cli` command `f`, as `prog` prints it, with its words on one line at any terminal width."
+    return ' '.join(anno_parser(f, prog).format_help().split())

@@ -8,7 +8,7 @@ import math, os, re, sys, warnings
 from contextlib import contextmanager
 from pathlib import Path
 import numpy as np
-from fastcore.script import anno_parser, Param
+from fastcore.script import Param
 from .core import RadarError, cli, run_command
 from .forays import Foray, check_same_sensor
 from .cache import ImageGeometry

@@ -10,7 +10,6 @@ import json, sys, warnings, zipfile
 import numpy as np
 import torch
 from fastcore.basics import patch
-from fastcore.script import anno_parser
 from .core import RadarError, cli, run_command
 from .radar import RadarScan
 from .cache import ImageGeometry

@@ -8,7 +8,7 @@ from dataclasses import dataclass, asdict
 from pathlib import Path
 import ctypes, json, os, shutil, signal, sys
 import numpy as np
-from fastcore.script import anno_parser, Param
+from fastcore.script import Param
 from .core import RadarError, cli, run_command
 from .sensors import get_sensor
 from .radar import save_scan

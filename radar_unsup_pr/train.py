@@ -11,7 +11,7 @@ import numpy as np
 import torch
 import torch.distributed as dist
 from fastcore.basics import patch
-from fastcore.script import anno_parser, Param
+from fastcore.script import Param
 from tqdm.auto import tqdm
 from .core import RadarError, cli, run_command
 from .forays import find_forays

@@ -76,13 +76,12 @@ def test_resume_drops_rows_logged_after_the_checkpoint(data, tmp_path):
     kw = TINY | dict(cache_dir=str(tmp_path/'cache'), log_every=1)
     train_variant(data, 'vT', out=out, steps=3, progress=False, **kw)
     (out/'DONE').unlink()                                     # as if killed after two more logged steps
-    stale = ['0,4,4,9.9,1,0.0003,1', '0,5,5,9.9,1,0.0003,1']
-    with open(out/'metrics.csv', 'a') as fh: fh.write(''.join(f'{r}\n' for r in stale))
+    with open(out/'metrics.csv', 'a') as fh: fh.write('0,4,4,9.9,1,0.0003,1\n0,5,5,9.9,1,0.0003,1\n')
     train_variant(data, 'vT', out=out, steps=6, resume=True, progress=False, **kw)
     rows = (out/'metrics.csv').read_text().splitlines()[1:]
     steps = [int(r.split(',')[2]) for r in rows]
     assert steps == [0, 1, 2, 3, 4, 5, 6], steps                 # step 0: the health before training
-    assert not set(stale) & set(rows) and all(r.split(',')[3] != '9.9' for r in rows)   # the stale rows' losses are gone
+    assert all(r.split(',')[3] != '9.9' for r in rows), rows     # the stale rows' losses are gone
 
 
 # --- item 7: --out a file or unwritable, the cache folder unwritable
