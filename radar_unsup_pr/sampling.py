@@ -4,7 +4,7 @@
 
 # %% ../nbs/10_sampling.ipynb #54624fcd
 from __future__ import annotations
-from dataclasses import dataclass
+from dataclasses import dataclass, asdict, fields
 import warnings
 import numpy as np
 import torch
@@ -12,8 +12,8 @@ from fastcore.basics import patch
 from .core import RadarError
 
 # %% auto #0
-__all__ = ['VARIANTS', 'check_variant', 'nearest_index', 'seconds_us', 'pin', 'partners', 'drawable', 'instance_pool', 'Batch',
-           'InstanceSampler', 'load_batch']
+__all__ = ['VARIANTS', 'check_variant', 'SamplerSettings', 'nearest_index', 'seconds_us', 'pin', 'partners', 'drawable',
+           'instance_pool', 'Batch', 'InstanceSampler', 'load_batch']
 
 # %% ../nbs/10_sampling.ipynb #84464e31
 # variant -> (pin the positive 2 s later, spin, pin a true negative 6 s later + its augmentation)
@@ -30,6 +30,35 @@ def check_variant(variant:str) -> dict:
     if variant not in VARIANTS:
         raise RadarError(f"unknown variant {variant!r}; choose one of {', '.join(VARIANTS)}")
     return VARIANTS[variant]
+
+# %% ../nbs/10_sampling.ipynb #10334fae
+@dataclass(frozen=True)
+class SamplerSettings:
+    "The paper's offsets and spins: the positive 2 s after the instance, the true negative 6 s after it."
+    positive_offset: float = 2.0     # seconds from the instance to its positive (step 2)
+    negative_offset: float = 6.0     # seconds from the instance to its true negative (step 4)
+    spin_range: float = 2 * np.pi    # spins are uniform in [0, spin_range) radians
+    spin_which: str = 'positive'     # step 3 spins the 'positive', the 'instance', or 'either' (at random)
+    tolerance: float = 0.5           # seconds a pinned scan may be from its wanted time
+
+# %% ../nbs/10_sampling.ipynb #f17df77e
+def _finite(v) -> bool: return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) \
+                               and np.isfinite(v)
+
+@patch
+def problems(self:SamplerSettings) -> list:
+    "`name=value (must be ...)` for each setting out of range (none: an empty list)."
+    checks = [('positive_offset', _finite(self.positive_offset) and self.positive_offset > 0,
+               "a finite number of seconds > 0"),
+              ('spin_range', _finite(self.spin_range) and self.spin_range >= 0, "a finite number of radians >= 0"),
+              ('spin_which', self.spin_which in ('positive', 'instance', 'either'),
+               "'positive', 'instance' or 'either'"),
+              ('tolerance', _finite(self.tolerance) and self.tolerance >= 0, "a finite number of seconds >= 0")]
+    bad = [f"{k}={getattr(self, k)!r} (must be {want})" for k, ok, want in checks if not ok]
+    neg, pos = self.negative_offset, self.positive_offset
+    if not (_finite(neg) and (not _finite(pos) or neg > pos)):
+        bad.append(f"negative_offset={neg!r} (must be a finite number of seconds > positive_offset={pos!r})")
+    return bad
 
 # %% ../nbs/10_sampling.ipynb #4e5287c8
 def nearest_index(timestamps:np.ndarray, # (N,) increasing int64 microseconds
@@ -58,18 +87,18 @@ def pin(timestamps:list,      # per row: its foray's (N,) timestamps
 # %% ../nbs/10_sampling.ipynb #c1cc1dca
 def partners(t:np.ndarray,            # (N,) one foray's timestamps
              steps:dict,              # the variant's steps (`VARIANTS`)
-             positive_offset:float,   # seconds to the positive
-             negative_offset:float,   # seconds to the true negative
+             settings:SamplerSettings, # its offsets
             ) -> tuple[dict, dict]:   # {offset: instance index}, {offset: pinned scan index}
     "For every instance of a foray, the scans its batch would pin, keyed by their offset from it in seconds."
+    pos, neg_off = settings.positive_offset, settings.negative_offset
     n, m, a = np.arange(len(t)), {}, {}
     if steps['temporal']:
-        m[positive_offset], a[positive_offset] = nearest_index(t, t + seconds_us(positive_offset)), n
+        m[pos], a[pos] = nearest_index(t, t + seconds_us(pos)), n
     if steps['negative']:
-        neg = nearest_index(t, t + seconds_us(negative_offset))
-        m[negative_offset], a[negative_offset] = neg, n
-        back = negative_offset - positive_offset      # step 5: 2 s before the negative, relative to (1)
-        m[back], a[back] = nearest_index(t, t[neg] - seconds_us(positive_offset)), n
+        neg = nearest_index(t, t + seconds_us(neg_off))
+        m[neg_off], a[neg_off] = neg, n
+        back = neg_off - pos                          # step 5: 2 s before the negative, relative to (1)
+        m[back], a[back] = nearest_index(t, t[neg] - seconds_us(pos)), n
     return a, m
 
 # %% ../nbs/10_sampling.ipynb #3a677976
@@ -90,12 +119,13 @@ def drawable(t:np.ndarray,      # (N,) one foray's timestamps
 
 # %% ../nbs/10_sampling.ipynb #dee62a42
 def instance_pool(timestamps:list, ok:list, names:list, # per foray: timestamps, ok masks, names
-                  steps:dict, positive_offset:float, negative_offset:float, tolerance:float,
+                  steps:dict,                           # the variant's steps (`VARIANTS`)
+                  settings:SamplerSettings,             # its offsets and tolerance
                  ) -> tuple[np.ndarray, list]:          # (n, 2) rows (foray, scan); the short forays
     "Every drawable instance of the forays, and the forays that have none."
     pools, short = [], []
     for k, (t, good) in enumerate(zip(timestamps, ok)):
-        valid = drawable(t, good, *partners(t, steps, positive_offset, negative_offset), tolerance)
+        valid = drawable(t, good, *partners(t, steps, settings), settings.tolerance)
         if not valid.any(): short.append(f"{names[k]} ({(t[-1] - t[0]) / 1e6:.1f} s, {len(t)} scans)")
         pools.append(np.stack([np.full(valid.sum(), k), np.flatnonzero(valid)], 1))
     return (np.concatenate(pools) if pools else np.zeros((0, 2), np.int64)), short
@@ -119,11 +149,7 @@ class InstanceSampler:
     timestamps: list                 # per foray: (N,) int64 microseconds, increasing
     variant: str = 'vTR2'            # 'vR', 'vT', 'vTR' or 'vTR2'
     batch_size: int = 12             # instances per batch (per rank)
-    positive_offset: float = 2.0     # seconds from the instance to its positive (step 2)
-    negative_offset: float = 6.0     # seconds from the instance to its true negative (step 4)
-    spin_range: float = 2 * np.pi    # spins are uniform in [0, spin_range) radians
-    spin_which: str = 'positive'     # step 3 spins the 'positive', the 'instance', or 'either' (at random)
-    tolerance: float = 0.5           # seconds a pinned scan may be from its wanted time
+    settings: SamplerSettings = SamplerSettings() # offsets, spins and tolerance (steps 2-5)
     ok: list|None = None             # per foray: (N,) bool, False = scan unusable (corrupt)
     names: list|None = None          # per foray: a name for messages
     seed: int = 0                    # seed of the instance order and the spins
@@ -132,22 +158,20 @@ class InstanceSampler:
 
     def __post_init__(self):
         self.steps = check_variant(self.variant)
-        if self.spin_which not in ('positive', 'instance', 'either'):
-            raise RadarError(f"spin_which must be 'positive', 'instance' or 'either', "
-                             f"got {self.spin_which!r}")
+        bad = self.settings.problems()
+        if bad: raise RadarError(f"bad sampler setting(s): {'; '.join(bad)}")
         if self.batch_size < 1: raise RadarError(f"batch_size must be >= 1, got {self.batch_size}")
         self.timestamps = [np.asarray(t, np.int64) for t in self.timestamps]
         names = self.names or [f'foray {i}' for i in range(len(self.timestamps))]
         ok = self.ok or [np.ones(len(t), bool) for t in self.timestamps]
-        self.pool, short = instance_pool(self.timestamps, ok, names, self.steps, self.positive_offset,
-                                         self.negative_offset, self.tolerance)
+        self.pool, short = instance_pool(self.timestamps, ok, names, self.steps, self.settings)
         self._check_pool(short)
 
     @property
     def span(self) -> float:
         "Seconds after an instance that its batch needs."
-        if self.steps['negative']: return self.negative_offset
-        return self.positive_offset if self.steps['temporal'] else 0.0
+        if self.steps['negative']: return self.settings.negative_offset
+        return self.settings.positive_offset if self.steps['temporal'] else 0.0
 
     @property
     def steps_per_epoch(self) -> int:
@@ -161,7 +185,7 @@ def _check_pool(self:InstanceSampler, short:list):
     need = self.span
     if len(self.pool) == 0:
         raise RadarError(f"no instance can be drawn: the {self.variant} sampler needs scans {need:g} s apart "
-                         f"(within {self.tolerance:g} s) inside one foray; "
+                         f"(within {self.settings.tolerance:g} s) inside one foray; "
                          f"too short: {', '.join(short) or 'no forays'}")
     if short: warnings.warn(f"{len(short)} foray(s) too short for the {self.variant} sampler ({need:g} s): "
                             f"{', '.join(short)}")
@@ -187,9 +211,9 @@ def _spins(self:InstanceSampler, rng:np.random.Generator) -> tuple[np.ndarray, n
     "The spins of the batch's instances and of their positives (zeros without step 3)."
     B = self.batch_size
     if not self.steps['spin']: return np.zeros(B), np.zeros(B)
-    ang = rng.uniform(0, self.spin_range, B)
+    ang = rng.uniform(0, self.settings.spin_range, B)
     either = rng.random(B) < 0.5
-    which = {'positive': np.ones(B, bool), 'instance': np.zeros(B, bool), 'either': either}[self.spin_which]
+    which = {'positive': np.ones(B, bool), 'instance': np.zeros(B, bool), 'either': either}[self.settings.spin_which]
     if not self.steps['temporal']: which = np.ones(B, bool)   # vR: the positive is the spun instance itself
     return np.where(which, 0., ang), np.where(which, ang, 0.)
 
@@ -197,9 +221,10 @@ def _spins(self:InstanceSampler, rng:np.random.Generator) -> tuple[np.ndarray, n
 @patch
 def _negatives(self:InstanceSampler, t:list, i:np.ndarray, rng:np.random.Generator) -> tuple:
     "(negatives, their augmentations, the augmentations' spins) of the instances `i` (rows' timestamps `t`)."
-    neg = pin(t, i, seconds_us(self.negative_offset))
-    aug = pin(t, neg, -seconds_us(self.positive_offset))
-    return neg, aug, rng.uniform(0, self.spin_range, len(i))
+    s = self.settings
+    neg = pin(t, i, seconds_us(s.negative_offset))
+    aug = pin(t, neg, -seconds_us(s.positive_offset))
+    return neg, aug, rng.uniform(0, s.spin_range, len(i))
 
 # %% ../nbs/10_sampling.ipynb #63fcbf49
 @patch
@@ -212,7 +237,7 @@ def batch(self:InstanceSampler, epoch:int, # epoch number (from 0)
     f, i = self._draw(epoch, step)
     B, rng = self.batch_size, self._rng(epoch, step, self.rank, 1)
     t = [self.timestamps[k] for k in f]
-    pos = pin(t, i, seconds_us(self.positive_offset)) if self.steps['temporal'] else i.copy()
+    pos = pin(t, i, seconds_us(self.settings.positive_offset)) if self.steps['temporal'] else i.copy()
     a_ang, p_ang = self._spins(rng)
     first_s, first_a, roles1 = [i], [a_ang], ['instance'] * B
     second_s, second_a, roles2 = [pos], [p_ang], ['positive'] * B
@@ -228,9 +253,19 @@ def batch(self:InstanceSampler, epoch:int, # epoch number (from 0)
 @patch
 def state_dict(self:InstanceSampler) -> dict:
     "What rebuilds this sampler's draws (with the same timestamps): its settings."
-    return dict(variant=self.variant, batch_size=self.batch_size, positive_offset=self.positive_offset,
-                negative_offset=self.negative_offset, spin_range=self.spin_range, spin_which=self.spin_which,
-                tolerance=self.tolerance, seed=self.seed, world_size=self.world_size, n_pool=len(self.pool))
+    return dict(variant=self.variant, batch_size=self.batch_size, **asdict(self.settings), seed=self.seed,
+                world_size=self.world_size, n_pool=len(self.pool))
+
+# %% ../nbs/10_sampling.ipynb #6cfb3cbd
+@patch(cls_method=True)
+def from_state_dict(cls:InstanceSampler, timestamps:list, # per foray: the timestamps it was made with
+                    sd:dict,                                # its `state_dict`
+                    **kw,                                   # ok, names, rank
+                   ) -> InstanceSampler:
+    "The sampler whose `state_dict` is `sd`, over the same timestamps."
+    settings = SamplerSettings(**{f.name: sd[f.name] for f in fields(SamplerSettings)})
+    return cls(timestamps, sd['variant'], sd['batch_size'], settings, seed=sd['seed'], world_size=sd['world_size'],
+               **kw)
 
 # %% ../nbs/10_sampling.ipynb #c6cbec4a
 def load_batch(caches:list,                     # per foray: a `ForayCache`

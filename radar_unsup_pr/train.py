@@ -16,8 +16,8 @@ from tqdm.auto import tqdm
 from .core import RadarError, cli, run_command
 from .forays import find_forays
 from .cache import ForayCache, ImageGeometry
-from .sampling import (InstanceSampler, Batch, load_batch, check_variant, instance_pool, pin, seconds_us,
-                                     VARIANTS)
+from .sampling import (InstanceSampler, SamplerSettings, Batch, load_batch, check_variant,
+                                     instance_pool, pin, seconds_us, VARIANTS)
 from .model import RadarEncoder, build_encoder, encoder_checkpoint, read_checkpoint, INPUT_NORMS
 from .loss import isif_loss, embedding_health, collapse_reason
 
@@ -68,11 +68,11 @@ class TrainConfig(Profile):
     seed: int = 0                       # sampler and initialisation seed
     steps: int|None = None              # cap on the optimiser steps of the whole run (smoke runs)
     epoch_steps: int|None = None        # cap on the steps of one epoch (None: a full pass)
-    positive_offset: float = 2.0        # seconds to the positive (step 2)
-    negative_offset: float = 6.0        # seconds to the true negative (step 4)
-    spin_range: float = 2 * math.pi     # spins uniform in [0, spin_range)
-    spin_which: str = 'positive'        # which view step 3 spins: 'positive', 'instance', 'either'
-    tolerance: float = 0.5              # seconds a pinned scan may be off its wanted time
+    positive_offset: float = SamplerSettings.positive_offset # the sampler's settings (`sampling.SamplerSettings`,
+    negative_offset: float = SamplerSettings.negative_offset # which owns their defaults and checks): offsets,
+    spin_range: float = SamplerSettings.spin_range           # spins and tolerance, kept flat here so that
+    spin_which: str = SamplerSettings.spin_which             # `config.json` and checkpoints name them as
+    tolerance: float = SamplerSettings.tolerance             # `--set` does
     pool: str = 'avg'                   # global pooling of the encoder
     pretrained: str|None = None         # torchvision VGG-19 state dict to start from (channel_div=1 only)
     cache_dir: str|None = None          # where polar caches go (default ~/.cache/radar_unsup_pr)
@@ -97,11 +97,17 @@ def from_dict(cls:TrainConfig, d:dict) -> TrainConfig:
     known = {f.name for f in fields(cls)}
     return cls(**{k: v for k, v in d.items() if k in known})
 
+# %% ../nbs/13_train.ipynb #04cbf564
+@patch(as_prop=True)
+def sampling(self:TrainConfig) -> SamplerSettings:
+    "The run's `SamplerSettings` (its offsets, spins and tolerance)."
+    return SamplerSettings(**{f.name: getattr(self, f.name) for f in fields(SamplerSettings)})
+
 # %% ../nbs/13_train.ipynb #1d46135f
 def _is_int(v) -> bool: return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
 def _is_num(v) -> bool: return (_is_int(v) or isinstance(v, (float, np.floating))) and math.isfinite(v)
 
-CHECKS = {   # setting -> (test of its value, what it must be)
+CHECKS = {   # setting -> (test of its value, what it must be); the sampler's are `SamplerSettings.problems`
     'epochs': (lambda v: _is_int(v) and v >= 1, "an integer >= 1"),
     'batch_size': (lambda v: _is_int(v) and v >= 1, "an integer >= 1"),
     'lr': (lambda v: _is_num(v) and v > 0, "a finite number > 0"),
@@ -111,10 +117,6 @@ CHECKS = {   # setting -> (test of its value, what it must be)
     'seed': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
     'steps': (lambda v: v is None or (_is_int(v) and v >= 1), "an integer >= 1 (or none)"),
     'epoch_steps': (lambda v: v is None or (_is_int(v) and v >= 1), "an integer >= 1 (or none)"),
-    'positive_offset': (lambda v: _is_num(v) and v > 0, "a finite number of seconds > 0"),
-    'spin_range': (lambda v: _is_num(v) and v >= 0, "a finite number of radians >= 0"),
-    'spin_which': (lambda v: v in ('positive', 'instance', 'either'), "'positive', 'instance' or 'either'"),
-    'tolerance': (lambda v: _is_num(v) and v >= 0, "a finite number of seconds >= 0"),
     'pool': (lambda v: v in ('avg', 'max'), "'avg' or 'max'"),
     'head_bn': (lambda v: isinstance(v, bool), "true or false"),
     'bn': (lambda v: isinstance(v, bool), "true or false"),
@@ -135,9 +137,7 @@ def check_config(cfg:TrainConfig) -> TrainConfig:
     "`cfg`, unless some setting is out of range: then a `RadarError` naming each bad one and what it must be."
     bad = [f"{k}={getattr(cfg, k)!r} (must be {want})" for k, (ok, want) in CHECKS.items()
            if not ok(getattr(cfg, k))]
-    neg, pos = cfg.negative_offset, cfg.positive_offset
-    if not (_is_num(neg) and (not _is_num(pos) or neg > pos)):
-        bad.append(f"negative_offset={neg!r} (must be a finite number of seconds > positive_offset={pos!r})")
+    bad += cfg.sampling.problems()
     if bad: raise RadarError(f"bad training setting(s): {'; '.join(bad)}")
     return cfg
 
@@ -239,8 +239,7 @@ def build_caches(cfg:TrainConfig, d:Dist=Dist(), progress:bool=True) -> tuple[li
 # %% ../nbs/13_train.ipynb #753884bf
 def make_sampler(cfg:TrainConfig, forays:list, caches:list, d:Dist=Dist()) -> InstanceSampler:
     "The step 1-5 sampler over the forays' timestamps (and the caches' ok masks)."
-    return InstanceSampler([c.timestamps for c in caches], cfg.variant, cfg.batch_size, cfg.positive_offset,
-                           cfg.negative_offset, cfg.spin_range, cfg.spin_which, cfg.tolerance,
+    return InstanceSampler([c.timestamps for c in caches], cfg.variant, cfg.batch_size, cfg.sampling,
                            ok=[c.ok for c in caches], names=[str(f.path) for f in forays], seed=cfg.seed,
                            rank=d.rank, world_size=d.world)
 
@@ -280,8 +279,7 @@ def health_batch(cfg:TrainConfig, caches:list, # the run's settings and training
                 ) -> Batch|None:                # instances then their positives; None: no such scans
     "The fixed training scans (and their positives) whose embedding health a run logs."
     ts = [c.timestamps for c in caches]
-    pool, _ = instance_pool(ts, [c.ok for c in caches], [''] * len(caches), VARIANTS['vT'], cfg.positive_offset,
-                            cfg.negative_offset, cfg.tolerance)
+    pool, _ = instance_pool(ts, [c.ok for c in caches], [''] * len(caches), VARIANTS['vT'], cfg.sampling)
     if cfg.health_scans == 0 or not len(pool): return None
     rows = pool[np.sort(np.random.default_rng([cfg.seed, 9]).choice(len(pool), min(cfg.health_scans, len(pool)),
                                                                       replace=False))]
