@@ -4,7 +4,7 @@
 
 # %% ../nbs/13_train.ipynb #eedbb2d7
 from __future__ import annotations
-import json, math, os, queue, sys, threading, time, warnings
+import json, math, os, queue, sys, threading, time
 from dataclasses import dataclass, asdict, field, fields
 from pathlib import Path
 import numpy as np
@@ -16,18 +16,19 @@ from tqdm.auto import tqdm
 from .core import RadarError, cli, run_command
 from .forays import find_forays
 from .cache import ForayCache, ImageGeometry
-from .sampling import (InstanceSampler, SamplerSettings, Batch, load_batch, check_variant,
-                                     instance_pool, pin, seconds_us, VARIANTS)
+from .sampling import InstanceSampler, SamplerSettings, Batch, load_batch, check_variant
 from .model import RadarEncoder, build_encoder, encoder_checkpoint, read_checkpoint, INPUT_NORMS
-from .loss import isif_loss, embedding_health, collapse_reason
+from .loss import isif_loss
+from .health import HEALTH, CollapseWarning, health_batch, health_of, warn_collapse
+from .distributed import DEVICES, Dist, start_process
+from .schedule import SCHEDULES, lr_at
 
 # %% auto #0
-__all__ = ['PROFILES', 'CHECKS', 'RESUMABLE', 'GEOMETRY_FIELDS', 'HEALTH', 'RUN_FILES', 'BOOLEANS', 'Profile', 'TrainConfig',
-           'check_config', 'changed_settings', 'setting_fields', 'with_geometry', 'make_config', 'Dist', 'init_dist',
-           'pick_device', 'build_caches', 'make_sampler', 'lr_at', 'input_stats', 'config_encoder', 'health_batch',
-           'health_of', 'save_atomic', 'MetricsLog', 'Window', 'batch_stream', 'prefetch', 'Run', 'check_resume',
-           'check_out', 'start_process', 'restore', 'setup_run', 'train_step', 'save_checkpoint', 'run_steps', 'set_lr',
-           'CollapseWarning', 'watch_health', 'run_training', 'finished_run', 'train_variant', 'parse_setting',
+__all__ = ['PROFILES', 'CHECKS', 'RESUMABLE', 'GEOMETRY_FIELDS', 'RUN_FILES', 'BOOLEANS', 'Profile', 'TrainConfig',
+           'check_config', 'changed_settings', 'setting_fields', 'with_geometry', 'make_config', 'build_caches',
+           'make_sampler', 'input_stats', 'config_encoder', 'save_atomic', 'MetricsLog', 'Window', 'batch_stream',
+           'prefetch', 'Run', 'check_resume', 'check_out', 'restore', 'setup_run', 'train_step', 'save_checkpoint',
+           'run_steps', 'set_lr', 'watch_health', 'run_training', 'finished_run', 'train_variant', 'parse_setting',
            'parse_sets', 'rupr_train', 'main']
 
 # %% ../nbs/13_train.ipynb #ddec12e3
@@ -122,11 +123,11 @@ CHECKS = {   # setting -> (test of its value, what it must be); the sampler's ar
     'bn': (lambda v: isinstance(v, bool), "true or false"),
     'input_norm': (lambda v: v in INPUT_NORMS, ', '.join(map(repr, INPUT_NORMS))),
     'warmup': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
-    'schedule': (lambda v: v in ('constant', 'cosine'), "'constant' or 'cosine'"),
+    'schedule': (lambda v: v in SCHEDULES, ' or '.join(map(repr, SCHEDULES))),
     'turns': (lambda v: _is_int(v) and v in (1, 2, 4), "1, 2 or 4"),
     'health_scans': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
     'amp': (lambda v: isinstance(v, bool), "true or false"),
-    'device': (lambda v: v in ('auto', 'cpu', 'cuda'), "'auto', 'cpu' or 'cuda'"),
+    'device': (lambda v: v in DEVICES, ', '.join(map(repr, DEVICES))),
     'threads': (lambda v: v is None or (_is_int(v) and v >= 1), "an integer >= 1 (or none)"),
     'log_every': (lambda v: _is_int(v) and v >= 1, "an integer >= 1"),
     'prefetch': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
@@ -191,41 +192,6 @@ def make_config(data,                 # a foray, a folder of forays, or a list o
     return check_config(TrainConfig(**(p | dict(profile=profile, variant=variant, data=data, steps=steps)
                                         | overrides)))
 
-# %% ../nbs/13_train.ipynb #c13f883d
-@dataclass
-class Dist:
-    "This process's place in a (possibly) distributed run."
-    rank: int = 0
-    world: int = 1
-    local_rank: int = 0
-    local_world: int = 1
-
-    @property
-    def main(self) -> bool: return self.rank == 0
-
-    def barrier(self):
-        if self.world > 1: dist.barrier()
-
-# %% ../nbs/13_train.ipynb #6faf356a
-def init_dist(device_type:str) -> Dist:
-    "Join the process group when launched by `torchrun` (nccl on CUDA, gloo on the CPU)."
-    env = lambda k, default: int(os.environ.get(k, default))
-    world = env('WORLD_SIZE', 1)
-    d = Dist(env('RANK', 0), world, env('LOCAL_RANK', 0), env('LOCAL_WORLD_SIZE', world))
-    if world > 1 and not dist.is_initialized():
-        dist.init_process_group('nccl' if device_type == 'cuda' else 'gloo')
-    return d
-
-# %% ../nbs/13_train.ipynb #3050a254
-def pick_device(cfg:TrainConfig, d:Dist) -> torch.device:
-    "CUDA (this rank's GPU) when asked or available, else the CPU."
-    if cfg.device not in ('auto', 'cpu', 'cuda'):
-        raise RadarError(f"device must be 'auto', 'cpu' or 'cuda', got {cfg.device!r}")
-    if cfg.device == 'cuda' and not torch.cuda.is_available():
-        raise RadarError("device 'cuda' asked for, but CUDA is not available")
-    if cfg.device == 'cpu' or not torch.cuda.is_available(): return torch.device('cpu')
-    return torch.device('cuda', d.local_rank % torch.cuda.device_count())
-
 # %% ../nbs/13_train.ipynb #aaf2b103
 def build_caches(cfg:TrainConfig, d:Dist=Dist(), progress:bool=True) -> tuple[list, list]:
     "The forays of `cfg.data` and their polar caches (rank 0 builds them; the other ranks open them)."
@@ -242,17 +208,6 @@ def make_sampler(cfg:TrainConfig, forays:list, caches:list, d:Dist=Dist()) -> In
     return InstanceSampler([c.timestamps for c in caches], cfg.variant, cfg.batch_size, cfg.sampling,
                            ok=[c.ok for c in caches], names=[str(f.path) for f in forays], seed=cfg.seed,
                            rank=d.rank, world_size=d.world)
-
-# %% ../nbs/13_train.ipynb #9c679c1d
-def lr_at(cfg:TrainConfig, # its lr, warmup and schedule
-          step:int,        # the optimiser step (from 0)
-          total:int,       # the run's steps
-         ) -> float:
-    "The learning rate of optimiser step `step` of a run of `total` steps."
-    if step < cfg.warmup: return cfg.lr * (step + 1) / cfg.warmup
-    if cfg.schedule == 'constant': return cfg.lr
-    span = max(total - cfg.warmup, 1)
-    return cfg.lr * 0.5 * (1 + math.cos(math.pi * min(step - cfg.warmup, span) / span))
 
 # %% ../nbs/13_train.ipynb #e7ac9069
 def input_stats(caches:list, # the training forays' caches
@@ -274,35 +229,6 @@ def config_encoder(cfg:TrainConfig,  # dim, channel_div, pool, head_bn, pretrain
     return build_encoder(cfg.dim, cfg.channel_div, cfg.pool, cfg.head_bn, cfg.pretrained, cfg.bn, cfg.input_norm,
                          *stats, turns=cfg.turns)
 
-# %% ../nbs/13_train.ipynb #9be7b1c1
-def health_batch(cfg:TrainConfig, caches:list, # the run's settings and training caches
-                ) -> Batch|None:                # instances then their positives; None: no such scans
-    "The fixed training scans (and their positives) whose embedding health a run logs."
-    ts = [c.timestamps for c in caches]
-    pool, _ = instance_pool(ts, [c.ok for c in caches], [''] * len(caches), VARIANTS['vT'], cfg.sampling)
-    if cfg.health_scans == 0 or not len(pool): return None
-    rows = pool[np.sort(np.random.default_rng([cfg.seed, 9]).choice(len(pool), min(cfg.health_scans, len(pool)),
-                                                                      replace=False))]
-    f, i = rows.T
-    pos = pin([ts[k] for k in f], i, seconds_us(cfg.positive_offset))
-    n = len(i)
-    return Batch(np.r_[f, f], np.r_[i, pos], np.zeros(2 * n), ['instance'] * n + ['positive'] * n, n)
-
-# %% ../nbs/13_train.ipynb #141e8009
-def health_of(model:RadarEncoder, # the encoder (its training mode is restored afterwards)
-              x:torch.Tensor,     # (2n, 1, W, W) images: n scans, then their positives
-              amp:bool=False,     # bf16 autocast (on CUDA)
-             ) -> dict:           # `loss.embedding_health`
-    "The embedding health of the images `x`, embedded in eval mode without gradients."
-    was = model.training
-    model.eval()
-    try:
-        with torch.no_grad(), torch.autocast('cuda', dtype=torch.bfloat16, enabled=amp):
-            z = torch.cat([model(b) for b in x.split(64)]).float().cpu()
-    finally: model.train(was)
-    n = len(z) // 2
-    return embedding_health(z[:n], z[n:])
-
 # %% ../nbs/13_train.ipynb #2049804d
 def save_atomic(obj, path:Path):
     "`torch.save` to a temporary file beside `path`, then rename it into place."
@@ -311,8 +237,6 @@ def save_atomic(obj, path:Path):
     os.replace(tmp, path)
 
 # %% ../nbs/13_train.ipynb #d3df5e79
-HEALTH = ('effective_rank', 'mean_cosine', 'alignment', 'uniformity')   # the health columns of metrics.csv
-
 class MetricsLog:
     "Rows of metrics to `metrics.csv` (and TensorBoard when installed); a no-op off rank 0."
     cols = ['epoch', 'step', 'global_step', 'loss', 'images_per_s', 'lr', 'elapsed_s',
@@ -499,16 +423,6 @@ def check_out(out:str|Path) -> Path:
         raise RadarError(f"{out}: cannot be written (no write permission in {probe})")
     return out
 
-# %% ../nbs/13_train.ipynb #1933bace
-def start_process(cfg:TrainConfig) -> tuple[Dist, torch.device]:
-    "Join the process group (under `torchrun`), pick this rank's device and set its CPU threads."
-    d = init_dist('cuda' if cfg.device != 'cpu' and torch.cuda.is_available() else 'cpu')
-    device = pick_device(cfg, d)
-    if device.type == 'cpu':
-        torch.set_num_threads(cfg.threads or max(1, (os.cpu_count() or 1) // d.local_world))
-    else: torch.cuda.set_device(device)
-    return d, device
-
 # %% ../nbs/13_train.ipynb #6b6984c8
 def restore(run:Run, ck:dict):
     "Put the checkpoint `ck`'s weights, optimiser state, position and RNG state into `run`."
@@ -526,7 +440,7 @@ def setup_run(cfg:TrainConfig,   # the full configuration
               progress:bool=True,# progress bars while caching
              ) -> Run:
     "Device, caches, sampler, encoder and optimiser of a run (restored from `ck`); writes out/config.json."
-    d, device = start_process(cfg)
+    d, device = start_process(cfg.device, cfg.threads)
     if d.main: out.mkdir(parents=True, exist_ok=True)
     forays, caches = build_caches(cfg, d, progress and d.main)
     sampler = make_sampler(cfg, forays, caches, d)
@@ -542,7 +456,7 @@ def setup_run(cfg:TrainConfig,   # the full configuration
     info = dict(n_forays=len(forays), n_instances=len(sampler.pool), steps_per_epoch=per_epoch,
                 world_size=d.world, device=str(device), torch=torch.__version__, total_steps=total,
                 input_mean=stats[0], input_std=stats[1])
-    hb = health_batch(cfg, caches) if d.main else None
+    hb = health_batch(caches, cfg.sampling, cfg.health_scans, cfg.seed) if d.main else None
     run = Run(cfg, out, d, device, forays, caches, sampler, model, model, opt, amp, per_epoch, total, info,
               health=None if hb is None else load_batch(caches, hb, device))
     if ck is not None: restore(run, ck)
@@ -616,23 +530,16 @@ def run_steps(run:Run, batches, # yields (epoch, step, batch, images) from the r
 # %% ../nbs/13_train.ipynb #6fbc9a3a
 def set_lr(run:Run) -> float:
     "Set the learning rate of the run's next optimiser step; it is returned."
-    lr = lr_at(run.cfg, run.gstep, run.total)
+    lr = lr_at(run.gstep, run.total, run.cfg.lr, run.cfg.warmup, run.cfg.schedule)
     for g in run.opt.param_groups: g['lr'] = lr
     return lr
-
-# %% ../nbs/13_train.ipynb #b0b074cd
-class CollapseWarning(UserWarning):
-    "The embedding of the health scans has collapsed (`loss.collapse_reason`)."
 
 # %% ../nbs/13_train.ipynb #9e531c9a
 def watch_health(run:Run, epoch:int) -> dict:
     "The embedding health of the run's fixed scans ({} off rank 0), with a `CollapseWarning` if it collapsed."
     if run.health is None or not run.d.main: return {}
     h = health_of(run.model, run.health, run.amp)
-    why = collapse_reason(h)
-    if why and run.gstep > 0:
-        warnings.warn(f"{run.cfg.variant}, epoch {epoch}, step {run.gstep}: the embedding has collapsed ({why}); "
-                      "see the training chapter's ablations", CollapseWarning)
+    if run.gstep > 0: warn_collapse(h, f"{run.cfg.variant}, epoch {epoch}, step {run.gstep}")
     return h
 
 # %% ../nbs/13_train.ipynb #f2262c4e
@@ -644,8 +551,8 @@ def _train(cfg:TrainConfig, out:Path, resume:bool, progress:bool) -> dict:
                desc=f"{cfg.variant} {cfg.profile}")
     run.net.train()
     if run.gstep == 0:
-        log(epoch=0, step=0, global_step=0, loss=float('nan'), images_per_s=float('nan'), lr=lr_at(cfg, 0, run.total),
-            elapsed_s=0.0, **watch_health(run, 0))
+        log(epoch=0, step=0, global_step=0, loss=float('nan'), images_per_s=float('nan'),
+            lr=lr_at(0, run.total, cfg.lr, cfg.warmup, cfg.schedule), elapsed_s=0.0, **watch_health(run, 0))
     stream = batch_stream(run.sampler, run.caches, run.device, (run.epoch, run.step), cfg.epochs, run.per_epoch)
     batches, last, ips = prefetch(stream, cfg.prefetch), float('nan'), float('nan')
     try:
