@@ -10,6 +10,7 @@ import torch
 import torch.nn as nn
 from fastcore.basics import patch
 from .core import RadarError
+from .sensors import SENSORS
 from .cache import ForayCache, ImageGeometry
 from .model import RadarEncoder, load_vgg19_weights
 from .metrics import l2_normalise, MAX_PAIRS
@@ -202,7 +203,7 @@ class VGG19Descriptor(nn.Module):
 
 # %% ../nbs/17_baselines.ipynb #64216297
 VLAD_BINS = 512            # range bins the whole range is area-averaged to
-VLAD_NEAR_RANGE = 60 * 0.0432  # metres zeroed near the sensor: the CTS350-X's first 60 bins
+VLAD_NEAR_RANGE = 60 * SENSORS['oxford'].resolution  # metres zeroed near the sensor: the CTS350-X's first 60 bins
 VLAD_CLUSTERS = 64         # k-means centres
 VLAD_SAMPLES = 60_000      # map azimuths the codebook is fitted on (a seeded sample when the map has more)
 
@@ -212,7 +213,7 @@ def vlad_geometry(foray,               # a `Foray` (its sensor gives the range; 
                  ) -> ImageGeometry:
     "The polar cache (R)adVLAD reads: the sensor's whole range area-averaged to `VLAD_BINS` bins."
     sensor = getattr(foray, 'sensor', None)
-    max_range = sensor.max_range if sensor is not None else 3768 * 0.0432
+    max_range = (sensor or SENSORS['oxford']).max_range
     bin_size = max_range / VLAD_BINS
     return ImageGeometry(max_range=bin_size * (VLAD_BINS - 0.5), bin_size=bin_size, n_azimuths=n_azimuths)
 

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from fastcore.basics import patch
 from .core import RadarError
-from .poses import ODOMETRY_COLUMNS, read_csv
+from .poses import ODOMETRY_COLUMNS, read_odometry
 from .world import World, Route
 
 # %% auto #0
@@ -282,9 +282,9 @@ def trajectory_speeds(traj:Trajectory, # a drive
 
 # %% ../nbs/07_drive.ipynb #a3a7b72c
 def _odometry_steps(path):
-    "The columns x, y, yaw of a `gt/radar_odometry.csv` and each step's interval (s), checked to be positive."
+    "The steps x, y, yaw of a `gt/radar_odometry.csv` (`poses.read_odometry`) and each step's interval (s), checked to be positive."
     src, dst = ODOMETRY_COLUMNS[:2]
-    c = read_csv(path, (src, dst, 'x', 'y', 'yaw'), integer=(src, dst))
+    c = read_odometry(path, (src, dst))
     dt = (c[src] - c[dst]) / 1e6
     if not (dt > 0).all(): raise RadarError(f"{path}: {(dt <= 0).sum()} steps without a positive interval")
     return c, dt

@@ -10,6 +10,7 @@ import cv2
 from fastcore.basics import patch
 from .core import RadarError
 from .radar import RadarScan
+from .sensors import SENSORS
 from .world import World, OPAQUE, HEIGHT_UNIT
 
 # %% auto #0
@@ -24,11 +25,11 @@ __all__ = ['VEHICLE_HEIGHT', 'SensorConfig', 'sensor_effects', 'sample_ranges', 
 @dataclass
 class SensorConfig:
     "The radar and every effect of the sensor model (each a switch)."
-    azimuths: int = 400           # azimuths per revolution
-    encoder_size: int = 5600      # encoder ticks per revolution
-    resolution: float = 0.0432    # metres per range bin
-    bins: int = 3768              # range bins
-    rate: float = 4.0             # revolutions per second
+    azimuths: int = SENSORS['oxford'].azimuths         # azimuths per revolution (the CTS350-X's by default)
+    encoder_size: int = SENSORS['oxford'].encoder_size # encoder ticks per revolution
+    resolution: float = SENSORS['oxford'].resolution   # metres per range bin
+    bins: int = SENSORS['oxford'].bins                 # range bins
+    rate: float = SENSORS['oxford'].rate               # revolutions per second
     range_step: int = 4           # ray-cast every `range_step`-th bin, then upsample
     occlusion: bool = True        # nothing seen behind a facade ...
     heights: bool = True          # ... below its elevation shadow: taller things behind it are seen over it

@@ -13,7 +13,7 @@ from .sensors import to_microseconds
 
 # %% auto #0
 __all__ = ['INS_COLUMNS', 'GPS_COLUMNS', 'ODOMETRY_COLUMNS', 'read_csv', 'Poses', 'track_heading', 'read_ins', 'read_gps',
-           'compose_se2', 'read_radar_odometry', 'read_mulran_poses', 'read_boreas_poses']
+           'compose_se2', 'read_odometry', 'read_radar_odometry', 'read_mulran_poses', 'read_boreas_poses']
 
 # %% ../nbs/02_poses.ipynb #8e4da44e
 INS_COLUMNS = ('timestamp', 'ins_status', 'latitude', 'longitude', 'altitude', 'northing', 'easting', 'down',
@@ -156,19 +156,26 @@ def compose_se2(dx:np.ndarray,   # (K,) forward step of each pose in the frame b
     steps = np.stack([c * dx - s * dy, s * dx + c * dy], 1)
     return np.vstack([np.zeros((1, 2)), np.cumsum(steps, 0)]), yaw
 
+# %% ../nbs/02_poses.ipynb #2145d853
+def read_odometry(path:str|Path,                    # a `gt/radar_odometry.csv`
+                  times:tuple=ODOMETRY_COLUMNS[-2:], # its (source, destination) time columns
+                 ) -> dict:                         # x, y, yaw and the two time columns, in time order
+    "The steps of a radar odometry file, sorted by their source time."
+    src, dst = times
+    c = read_csv(path, (src, dst, 'x', 'y', 'yaw'), integer=(src, dst))
+    order = np.argsort(c[src], kind='stable')
+    return {k: v[order] for k, v in c.items()}
+
 # %% ../nbs/02_poses.ipynb #98962c36
 def read_radar_odometry(path:str|Path, # a `gt/radar_odometry.csv`
                        ) -> Poses:
     "Compose `gt/radar_odometry.csv` into a trajectory at the radar's scan times, in the first scan's frame."
-    c = read_csv(path, ('x', 'y', 'yaw', 'source_radar_timestamp', 'destination_radar_timestamp'),
-                 integer=('source_radar_timestamp', 'destination_radar_timestamp'))
-    src, dst = c['source_radar_timestamp'], c['destination_radar_timestamp']
-    order = np.argsort(src, kind='stable')
-    src, dst = src[order], dst[order]
+    c = read_odometry(path)
+    src, dst = (c[k] for k in ODOMETRY_COLUMNS[-2:])
     if not ((dst[1:] == src[:-1]).all() and (src > dst).all()):
         raise RadarError(f"{path}: the rows do not chain "
                          "(each row's destination must be the previous row's source)")
-    xy, yaw = compose_se2(c['x'][order], c['y'][order], c['yaw'][order])
+    xy, yaw = compose_se2(c['x'], c['y'], c['yaw'])
     poses = Poses(np.r_[dst[0], src], xy, np.angle(np.exp(1j * yaw)), str(path), world=False)
     return _check_poses(poses, path)
 

@@ -12,7 +12,7 @@ from fastcore.script import Param
 from .core import RadarError, cli, run_command
 from .sensors import get_sensor
 from .radar import save_scan
-from .poses import INS_COLUMNS, ODOMETRY_COLUMNS, read_csv, read_ins
+from .poses import INS_COLUMNS, ODOMETRY_COLUMNS, read_ins, compose_se2, read_odometry
 from .world import WorldConfig, World, make_world, world_along, foray_world
 from .fmcw import SensorConfig, render_scan, sensor_effects
 from .drive import DriveConfig, Trajectory, Vehicles, foray_path, drive, foray_vehicles, along_route
@@ -23,24 +23,13 @@ __all__ = ['ORIGIN_NE', 'T0_US', 'DEFAULT_FORAYS', 'DEFAULT_KM', 'TRAIN_LENGTH',
            'plan_foray', 'plan_world', 'plan_poses', 'render_forays', 'world_settings', 'simulate_world',
            'simulate_along', 'preset_geometry', 'record_preset', 'rupr_simulate', 'main']
 
-# %% ../nbs/08_simulate.ipynb #6734e29d
-def _chain_odometry(x, y, yaw):
-    "Absolute poses (n + 1, 3) from relative steps, starting at the origin, heading unwrapped."
-    poses = np.zeros((len(x) + 1, 3))
-    for i in range(len(x)):                         # abs_src = abs_dst o T
-        cx, cy, ch = poses[i]
-        poses[i + 1] = (cx + np.cos(ch) * x[i] - np.sin(ch) * y[i], cy + np.sin(ch) * x[i] + np.cos(ch) * y[i],
-                        ch + yaw[i])
-    return poses
-
 # %% ../nbs/08_simulate.ipynb #0b6d1a69
 def _odometry_trajectory(path):
     "Timestamps and absolute poses of `gt/radar_odometry.csv`, at its (mid-sweep) source and destination times."
     src, dst = ODOMETRY_COLUMNS[:2]
-    c = read_csv(path, (src, dst, 'x', 'y', 'yaw'), integer=(src, dst))
-    order = np.argsort(c[dst])
-    ts = np.r_[c[dst][order[0]], c[src][order]].astype(np.int64)
-    return ts, _chain_odometry(c['x'][order], c['y'][order], c['yaw'][order])
+    c = read_odometry(path, (src, dst))
+    xy, heading = compose_se2(c['x'], c['y'], c['yaw'])          # the heading unwrapped
+    return np.r_[c[dst][:1], c[src]].astype(np.int64), np.c_[xy, heading]
 
 def _ins_trajectory(path):
     "Timestamps and poses (northing, easting, unwrapped yaw) of `gps/ins.csv`."

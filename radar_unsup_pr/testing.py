@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import cv2
 import torch
-from .radar import RadarScan, save_scan
+from .radar import RadarScan, save_scan, RESOLUTION, ENCODER_SIZE
 
 # %% auto #0
 __all__ = ['write_toy_foray', 'sdk_radar_polar_to_cartesian', 'TinyEncoder']
@@ -16,8 +16,8 @@ __all__ = ['write_toy_foray', 'sdk_radar_polar_to_cartesian', 'TinyEncoder']
 # %% ../nbs/04_testing.ipynb #a574088e
 def _toy_targets(rng, n, n_bins, speed, n_targets):
     "Positions (n_targets, 2) and amplitudes of the point targets along the toy drive of `n` scans."
-    span = speed * n / 4 + 2 * n_bins * 0.0432
-    tgt = rng.uniform(-n_bins * 0.0432, span, (n_targets, 2)) - [0, span / 2 - n_bins * 0.0432]
+    span = speed * n / 4 + 2 * n_bins * RESOLUTION
+    tgt = rng.uniform(-n_bins * RESOLUTION, span, (n_targets, 2)) - [0, span / 2 - n_bins * RESOLUTION]
     amp = rng.uniform(80, 255, n_targets)
     return tgt, amp
 
@@ -27,7 +27,7 @@ def _toy_power(rng, tgt, amp, i, n_azimuths, n_bins, speed):
     t = i / 4
     x, y, h = speed * t, 3 * np.sin(t / 5), 0.3 * np.sin(t / 7)
     d = tgt - [x, y]
-    r = np.hypot(d[:, 0], d[:, 1]) / 0.0432
+    r = np.hypot(d[:, 0], d[:, 1]) / RESOLUTION
     a = (np.arctan2(d[:, 1], d[:, 0]) - h) % (2 * np.pi) / (2 * np.pi) * n_azimuths
     keep = r < n_bins - 1
     img = np.zeros((n_azimuths, n_bins), np.float32)
@@ -40,7 +40,7 @@ def _toy_power(rng, tgt, amp, i, n_azimuths, n_bins, speed):
 def write_toy_foray(path:str|Path,          # folder to create (the foray)
                     n:int=40,               # number of scans (4 Hz)
                     n_azimuths:int=400,     # azimuths per scan
-                    n_bins:int=1100,        # range bins per scan (0.0432 m each)
+                    n_bins:int=1100,        # range bins per scan (`radar.RESOLUTION` each)
                     speed:float=4.0,        # metres per second
                     seed:int=0,             # random seed of the target field
                     t0:int=1_547_000_000_000_000, # first timestamp, microseconds
@@ -51,7 +51,7 @@ def write_toy_foray(path:str|Path,          # folder to create (the foray)
     (path/'radar').mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(seed)
     tgt, amp = _toy_targets(rng, n, n_bins, speed, n_targets)
-    az = (np.arange(n_azimuths) * (5600 // n_azimuths) / 5600 * 2 * np.pi).astype(np.float32)
+    az = (np.arange(n_azimuths) * (ENCODER_SIZE // n_azimuths) / ENCODER_SIZE * 2 * np.pi).astype(np.float32)
     stamps = t0 + np.arange(n, dtype=np.int64) * 250_000
     for i, ts in enumerate(stamps):
         power = _toy_power(rng, tgt, amp, i, n_azimuths, n_bins, speed)
