@@ -1,4 +1,4 @@
-"""Ablations of the learned encoder (issue 11, item 1): which change to today's quick profile makes the
+"""Ablations of the learned encoder: which change to today's quick profile makes the
 embedding learn places. Each configuration trains vTR2 (or the variant it names) with the package's own
 `train.train_variant` on the world's training forays, embeds map and query with `embed.embed_foray`,
 and scores them as `rupr_reproduce` does (`metrics.recall_at_n` at 25 m overall, and

@@ -1,4 +1,4 @@
-"""Calibration of the world's difficulty (issue 10, item 6): Recall@1 of the training-free baselines, query against map.
+"""Calibration of the world's difficulty: Recall@1 of the training-free baselines, query against map.
 
 For a list of cumulative configurations (the old physics, then each world-v2 change added in turn, through the
 switches and parameters of `WorldConfig`, `SensorConfig` and `DriveConfig`), build the world of each seed, render its map and

@@ -1,4 +1,4 @@
-"""CPU latency of the encoder in PyTorch, ONNX Runtime and TorchScript (the other-runtimes issue's benchmark).
+"""CPU latency of the encoder in PyTorch, ONNX Runtime and TorchScript (the benchmark of the export chapter).
 
 One image (batch 1, a robot's online query) and a batch of 16, on one CPU thread for every runtime, at the two
 profiles' geometries: 64 px (quick: VGG-19 at a quarter of its channels) and 256 px (paper: the full VGG-19).

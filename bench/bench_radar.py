@@ -1,4 +1,4 @@
-"""Scans per second for reading and projecting real scans (the foundation issue's benchmark).
+"""Scans per second for reading and projecting real scans (the benchmark of the radar chapter).
 
 Compares the dataset SDK's per-call conversion (`testing.sdk_radar_polar_to_cartesian`, as published:
 it rebuilds its grid and converts the whole scan on every call) with `CartesianProjector` (grid built once).

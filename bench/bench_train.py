@@ -1,7 +1,7 @@
 """Training speed: images/s of the training step on the CPU for the quick and paper profiles, the data
 pipeline's samples/s on its own (it must deliver >= 5x what training consumes), and, where CUDA is
 present, the paper profile on the GPU with bf16 autocast (the encoder's convolutions are channels last
-everywhere; issue 11 asks for at least
+everywhere; the target is at least
 2,000 images/s on an H100), plain and with batch norm (`bn`).
 
     .venv/bin/python bench/bench_train.py [--quick-steps 20] [--paper-steps 2] [--gpu-steps 30]
