@@ -1,4 +1,4 @@
-"""Issue 14, the evaluation side: reused results are current, user files are never deleted, every failure a message.
+"""Reliability on the evaluation side: reused results are current, user files are never deleted, every failure a message.
 
 The command-line cases run the commands in this process (one in a subprocess of its own); set RUPR_TEST_CODE to
 a checkout to run them all as subprocesses against another version of the package (e.g. the old main: every
@@ -25,7 +25,7 @@ try:
     from radar_unsup_pr.model import build_encoder, encoder_checkpoint
     from radar_unsup_pr.cache import ImageGeometry
     ck = encoder_checkpoint(build_encoder(channel_div=16), ImageGeometry(64, 1.0))
-except ImportError:                      # the package before issue 9
+except ImportError:                      # an older package, without model.encoder_checkpoint
     from dataclasses import asdict
     from radar_unsup_pr.train import TrainConfig, make_model
     cfg = TrainConfig(name='quick', width=16, cart_width=64, cart_resolution=1.0)
@@ -125,7 +125,7 @@ def saved(out, name):
     with np.load(Path(out)/'embeddings'/f'{name}.npz') as z: return z['emb'].copy()
 
 
-# item 1: a checkpoint retrained in place, evaluated into the same --out, gives the new numbers
+# a checkpoint retrained in place, evaluated into the same --out, gives the new numbers
 def test_retrained_checkpoint_in_place_reports_new_numbers(forays, tmp_path):
     from radar_unsup_pr.embed import embed_foray
     ck = write_checkpoint(tmp_path/'run.pt', 0)
@@ -141,7 +141,7 @@ def test_retrained_checkpoint_in_place_reports_new_numbers(forays, tmp_path):
     np.testing.assert_allclose(saved(out, 'map'), fresh.emb, atol=1e-6)
 
 
-# item 6: the pose reader's own message reaches the user
+# the pose reader's own message reaches the user
 def test_bad_ins_csv_message_reaches_the_user(checkpoint, tmp_path):
     mp, qp = toy(tmp_path/'map'), toy(tmp_path/'query', seed=1, t0=1_548_000_000_000_000)
     write_ins(qp.path, qp.timestamps, np.stack([np.arange(N) * 1.0, np.zeros(N)], 1), bad_line=10)
@@ -149,7 +149,7 @@ def test_bad_ins_csv_message_reaches_the_user(checkpoint, tmp_path):
     one_line_error(r, "ins.csv: line 10, column 'northing': 'abc' is not a number")
 
 
-# item 1: fixing a bad ins.csv is not undone by positions cached as NaN
+# fixing a bad ins.csv is not undone by positions cached as NaN
 def test_fixed_ins_csv_is_not_kept_from_the_cache(checkpoint, tmp_path):
     mp, qp = toy(tmp_path/'map'), toy(tmp_path/'query', seed=1, t0=1_548_000_000_000_000)
     out = tmp_path/'ev'
@@ -161,7 +161,7 @@ def test_fixed_ins_csv_is_not_kept_from_the_cache(checkpoint, tmp_path):
     assert json.loads((out/'metrics.json').read_text())['n_localisable'] == N
 
 
-# item 1: a query foray swapped under the same name is embedded anew
+# a query foray swapped under the same name is embedded anew
 def test_swapped_query_foray_is_embedded_anew(forays, checkpoint, tmp_path):
     mp = forays['map']
     qp = toy(tmp_path/'query', seed=1, t0=1_548_000_000_000_000)
@@ -176,7 +176,7 @@ def test_swapped_query_foray_is_embedded_anew(forays, checkpoint, tmp_path):
     assert not np.array_equal(saved(out, 'query'), old)
 
 
-# item 2: a second evaluation into the same --out is refused while the first runs
+# a second evaluation into the same --out is refused while the first runs
 def test_concurrent_evaluation_into_one_out_is_refused(forays, tmp_path):
     out = tmp_path/'ev'
     out.mkdir()
@@ -191,7 +191,7 @@ def test_concurrent_evaluation_into_one_out_is_refused(forays, tmp_path):
         holder.wait()
 
 
-# item 2: a lock left by a dead process is taken over, and released after the run
+# a lock left by a dead process is taken over, and released after the run
 def test_stale_lock_of_a_dead_process_is_taken_over(forays, tmp_path):
     out = tmp_path/'ev'
     out.mkdir()
@@ -205,7 +205,7 @@ def test_stale_lock_of_a_dead_process_is_taken_over(forays, tmp_path):
     assert f"| {res['n_localisable']} / {res['n_left_out']} |" in r.stdout   # printed: this run's numbers
 
 
-# item 3: positions in a foray's own odometry frame are not compared with another foray's
+# positions in a foray's own odometry frame are not compared with another foray's
 def test_odometry_frames_are_not_compared_across_forays(forays, tmp_path):
     qp = toy(tmp_path/'query', seed=1, t0=1_548_000_000_000_000, ins=False)
     write_odometry(qp.path, qp.timestamps)
@@ -216,7 +216,7 @@ def test_odometry_frames_are_not_compared_across_forays(forays, tmp_path):
     assert r.returncode == 0, r.stderr
 
 
-# item 7: --out that is a file (the command itself, in a process of its own)
+# --out that is a file (the command itself, in a process of its own)
 def test_out_that_is_a_file(forays, tmp_path):
     (tmp_path/'ev').write_text('mine')
     r = evaluate(forays['map'].path, forays['query'].path, tmp_path/'ev', '--baseline', 'ring_key', separate=True)
@@ -224,7 +224,7 @@ def test_out_that_is_a_file(forays, tmp_path):
     assert (tmp_path/'ev').read_text() == 'mine'
 
 
-# item 7: an --out that cannot be written
+# an --out that cannot be written
 @pytest.mark.parametrize('where', ['file', 'sys'])
 def test_unwritable_out(forays, tmp_path, where):
     (tmp_path/'f').write_text('mine')
@@ -234,7 +234,7 @@ def test_unwritable_out(forays, tmp_path, where):
     assert not out.exists()
 
 
-# item 7 (and 10): validation errors leave no empty --out folder behind
+# validation errors leave no empty --out folder behind
 def test_no_empty_out_after_a_validation_error(forays, tmp_path):
     r = evaluate(forays['map'].path, forays['query'].path, tmp_path/'ev', '--checkpoint', tmp_path/'none.pt')
     one_line_error(r, 'none.pt: no such checkpoint')
@@ -244,7 +244,7 @@ def test_no_empty_out_after_a_validation_error(forays, tmp_path):
     assert not (tmp_path/'rp').exists()
 
 
-# item 4: rupr_reproduce refuses a folder of someone else's files
+# rupr_reproduce refuses a folder of someone else's files
 def test_reproduce_refuses_a_foreign_out(forays, tmp_path):
     out = tmp_path/'X'
     out.mkdir()
@@ -255,7 +255,7 @@ def test_reproduce_refuses_a_foreign_out(forays, tmp_path):
     assert (out/'notes.txt').read_text() == 'mine' and (out/'results.csv').read_text() == 'my own table'
 
 
-# item 4: even with --force, the user's files in X/world are never deleted
+# even with --force, the user's files in X/world are never deleted
 def test_reproduce_never_deletes_user_files_in_world(tmp_path):
     out = tmp_path/'X'
     (out/'world'/'my_forays'/'a').mkdir(parents=True)
@@ -270,7 +270,7 @@ def test_reproduce_never_deletes_user_files_in_world(tmp_path):
     one_line_error(r, str(out/'world'), 'notes.txt')
 
 
-# item 1: a finished run is not skipped when its training forays changed under the same name (in-process)
+# a finished run is not skipped when its training forays changed under the same name (in-process)
 def test_reproduce_retrains_a_run_whose_training_forays_changed(tmp_path, capsys):
     import shutil
     from radar_unsup_pr.reproduce import train_variants
