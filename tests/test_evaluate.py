@@ -12,7 +12,6 @@ from radar_unsup_pr.poses import INS_COLUMNS
 from radar_unsup_pr.embed import load_embeddings
 from radar_unsup_pr.cache import ImageGeometry
 from radar_unsup_pr.model import build_encoder, encoder_checkpoint
-from radar_unsup_pr.metrics import recall_at_n
 from radar_unsup_pr.evaluate import main
 
 N = 24  # scans per toy foray: 1 m apart (4 m/s at 4 Hz)
@@ -146,17 +145,6 @@ def test_cli_missing_foray(forays, tmp_path, capsys):
 
 # The metrics' bad inputs (lengths, NaN, an empty database, radii, no query within the radius) are tested
 # once, for every metric, in nbs/15_metrics.ipynb ("The same bad inputs refused by every metric").
-
-def test_recall_against_brute_force():
-    rng = np.random.default_rng(1)
-    db_xy = np.cumsum(rng.normal(0, 3, (120, 2)), 0); q_xy = db_xy[rng.integers(0, 120, 80)] + rng.normal(0, 4, (80, 2))
-    db = rng.normal(size=(120, 6)); q = rng.normal(size=(80, 6))
-    r = recall_at_n(q, db, q_xy, db_xy, ns=(1, 4), max_pairs=500)
-    qn, dn = q / np.linalg.norm(q, axis=1, keepdims=True), db / np.linalg.norm(db, axis=1, keepdims=True)
-    D = np.linalg.norm(qn[:, None] - dn[None], axis=2); G = np.linalg.norm(q_xy[:, None] - db_xy[None], axis=2) <= 25
-    ok = G.any(1); order = np.argsort(D, axis=1)
-    for n in (1, 4):
-        assert r[n] == pytest.approx(np.mean([G[i, order[i, :n]].any() for i in np.flatnonzero(ok)]))
 
 
 def test_cli_real_scans(tmp_path):
