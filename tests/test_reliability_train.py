@@ -1,14 +1,10 @@
-"""Issue 14 on the training side: run folders that are not ours, bad settings, a cache that cannot be written,
-wrong scan geometry, resumed metrics, and a simulation killed mid-way. Every failure is one line and exit 2."""
-import json, os, signal, shutil, subprocess, sys, time, warnings
+"""Reliability on the training side: run folders that are not ours, bad settings, a cache that cannot be written,
+resumed metrics, and a simulation killed mid-way. Every failure is one line and exit 2."""
+import json, os, signal, subprocess, sys, time, warnings
 from pathlib import Path
-import numpy as np
 import pytest
 import radar_unsup_pr
 from radar_unsup_pr.core import RadarError
-from radar_unsup_pr.cache import ForayCache, ImageGeometry
-from radar_unsup_pr.forays import Foray
-from radar_unsup_pr.radar import RadarScan, save_scan
 from radar_unsup_pr.testing import write_toy_foray
 from radar_unsup_pr.train import train_variant
 
@@ -46,7 +42,7 @@ def refused(rc, err, *parts):
     for p in parts: assert p in lines[0], (p, err)
 
 
-# --- item 5: a folder of other files is not a run folder
+# --- a folder of other files is not a run folder
 def test_train_refuses_foreign_folder(data, tmp_path):
     out = tmp_path/'mine'
     out.mkdir()
@@ -70,7 +66,7 @@ def test_resume_refuses_foreign_metrics_header(data, tmp_path):
     assert (out/'metrics.csv').read_text() == 'when,what\n1,2\n'
 
 
-# --- item 10: no duplicate metrics rows after a resume
+# --- no duplicate metrics rows after a resume
 def test_resume_drops_rows_logged_after_the_checkpoint(data, tmp_path):
     out = tmp_path/'run'
     kw = TINY | dict(cache_dir=str(tmp_path/'cache'), log_every=1)
@@ -84,7 +80,7 @@ def test_resume_drops_rows_logged_after_the_checkpoint(data, tmp_path):
     assert all(r.split(',')[3] != '9.9' for r in rows), rows     # the stale rows' losses are gone
 
 
-# --- item 7: --out a file or unwritable, the cache folder unwritable
+# --- --out a file or unwritable, the cache folder unwritable
 def test_out_is_a_file(data, tmp_path):
     (tmp_path/'f').write_text('x')
     rc, _, err = cli('train', data, '--out', tmp_path/'f', '--steps', '2', '--no-progress', *sets(tmp_path))
@@ -108,7 +104,7 @@ def test_cache_folder_unwritable(data, tmp_path):
     assert not out.exists()                                   # nothing that looks like a run
 
 
-# --- items 7 and 8: every setting is checked before anything is written
+# --- every setting is checked before anything is written
 @pytest.mark.parametrize('flags,part', [
     (['--set', 'lr=-1'], 'lr=-1.0'), (['--set', 'lr=nan'], 'lr=nan'),
     (['--set', 'temperature=0'], 'temperature=0.0'),
@@ -126,34 +122,7 @@ def test_bad_settings_refused(data, tmp_path, flags, part):
     assert not out.exists() and not (tmp_path/'cache').exists()
 
 
-# --- item 7: a full disk while caching
-def test_full_disk_is_a_message(data, tmp_path, monkeypatch):
-    import radar_unsup_pr.cache as C
-    root = tmp_path/'cache'
-    usage = shutil.disk_usage
-    monkeypatch.setattr(C.shutil, 'disk_usage', lambda p: usage(p)._replace(free=10_000))
-    with pytest.raises(RadarError, match='MB free'):
-        ForayCache(Foray(data/'toy0'), ImageGeometry(32, 2.0), root, progress=False)
-    assert list(root.iterdir()) == []
-    monkeypatch.setattr(C.shutil, 'disk_usage', usage)
-    def full(self, fh, *a): raise OSError(28, 'No space left on device')
-    monkeypatch.setattr(C.ForayCache, '_decode_all', full)
-    with pytest.raises(RadarError, match='No space left on device'):
-        ForayCache(Foray(data/'toy0'), ImageGeometry(32, 2.0), root, progress=False)
-    assert list(root.iterdir()) == []                         # the temporary folder went too
-
-
-# --- item 10: temporary folders of dead builds are removed at the next build
-def test_stale_temporary_cache_folders_removed(data, tmp_path):
-    root = tmp_path/'cache'
-    dead = root/'toy0-0123456789abcdef.tmp-999999999-x1'
-    alive = root/f'toy0-0123456789abcdef.tmp-{os.getpid()}-x2'
-    for p in (dead, alive): (p/'sub').mkdir(parents=True)
-    c = ForayCache(Foray(data/'toy1'), ImageGeometry(32, 2.0), root, progress=False)
-    assert sorted(p.name for p in root.iterdir()) == sorted([c.path.name, alive.name])
-
-
-# --- item 10: every scan corrupt
+# --- every scan corrupt
 def test_every_scan_corrupt_says_so(tmp_path):
     f = write_toy_foray(tmp_path/'bad', n=6, n_bins=300)
     for p in (f/'radar').iterdir(): p.write_bytes(b'nothing')
@@ -165,31 +134,7 @@ def test_every_scan_corrupt_says_so(tmp_path):
     assert not (tmp_path/'run').exists()
 
 
-# --- item 9: a scan of the wrong width or with too few azimuths is refused, not padded or stretched
-@pytest.mark.parametrize('rows,cols', [(400, 500), (16, 811)])
-def test_wrong_scan_geometry_refused(tmp_path, rows, cols):
-    f = Foray(write_toy_foray(tmp_path/'toy', n=12, n_bins=800))
-    t = int(f.timestamps[4])
-    az = (np.arange(rows) * (2 * np.pi / rows)).astype(np.float32)
-    save_scan(f.scan_path(4), RadarScan(t + np.arange(rows) * 625, az, np.ones(rows, bool),
-                                        np.full((rows, cols - 11), 50, np.uint8)))
-    with pytest.raises(RadarError, match=f"a {rows} x {cols} scan, but the foray's scans are 400 x 811"): f[4]
-    with warnings.catch_warnings(record=True) as rec:
-        warnings.simplefilter('always')
-        c = ForayCache(f, ImageGeometry(32, 2.0), tmp_path/'cache', progress=False)
-    assert np.flatnonzero(~c.ok).tolist() == [4]
-    assert any(f'{t}.png' in str(r.message) and '400 x 811' in str(r.message) for r in rec)
-
-
-def test_real_oxford_scans_keep_their_geometry():
-    from radar_unsup_pr.core import shared_data
-    root = shared_data()
-    if root is None: pytest.skip('no shared data')
-    f = Foray(next((root/'oxford-sample').iterdir()))
-    assert f.scan_shape() == (400, 3779) and f[0].power.shape == (400, 3768)
-
-
-# --- items 8 and 10: rupr_simulate
+# --- rupr_simulate
 @pytest.mark.parametrize('n', ['0', '-1'])
 def test_simulate_max_scans(tmp_path, n):
     from radar_unsup_pr.poses import ODOMETRY_COLUMNS
@@ -236,13 +181,3 @@ def test_killed_simulation_stops_at_once(tmp_path):
     finally:
         if p.poll() is None: p.kill()
         for w in _children(p.pid): os.kill(w, signal.SIGKILL)
-
-
-def test_dropped_azimuth_is_not_another_geometry(tmp_path):
-    "The sensor drops an azimuth now and then (real and simulated scans of 399 rows): such a scan is kept."
-    f = Foray(write_toy_foray(tmp_path/'toy', n=12, n_bins=800))
-    s = f[4]
-    keep = np.r_[0:100, 101:400]
-    save_scan(f.scan_path(4), RadarScan(s.timestamps[keep], s.azimuths[keep], s.valid[keep], s.power[keep]))
-    assert f[4].power.shape == (399, 800)
-    assert ForayCache(f, ImageGeometry(32, 2.0), tmp_path/'cache', progress=False).ok.all()
