@@ -4,7 +4,7 @@
 
 # %% ../nbs/13_train.ipynb #eedbb2d7
 from __future__ import annotations
-import json, math, os, queue, sys, threading, time
+import json, math, os, sys, time
 from dataclasses import dataclass, asdict, field, fields
 from pathlib import Path
 import numpy as np
@@ -22,14 +22,15 @@ from .loss import isif_loss
 from .health import HEALTH, CollapseWarning, health_batch, health_of, warn_collapse
 from .distributed import DEVICES, Dist, start_process
 from .schedule import SCHEDULES, lr_at
+from .metrics_log import MetricsLog, Window
+from .prefetch import prefetch
 
 # %% auto #0
 __all__ = ['PROFILES', 'CHECKS', 'RESUMABLE', 'GEOMETRY_FIELDS', 'RUN_FILES', 'BOOLEANS', 'Profile', 'TrainConfig',
            'check_config', 'changed_settings', 'setting_fields', 'with_geometry', 'make_config', 'build_caches',
-           'make_sampler', 'input_stats', 'config_encoder', 'save_atomic', 'MetricsLog', 'Window', 'batch_stream',
-           'prefetch', 'Run', 'check_resume', 'check_out', 'restore', 'setup_run', 'train_step', 'save_checkpoint',
-           'run_steps', 'set_lr', 'watch_health', 'run_training', 'finished_run', 'train_variant', 'parse_setting',
-           'parse_sets', 'rupr_train', 'main']
+           'make_sampler', 'input_stats', 'config_encoder', 'save_atomic', 'batch_stream', 'Run', 'check_resume',
+           'check_out', 'restore', 'setup_run', 'train_step', 'save_checkpoint', 'run_steps', 'set_lr', 'watch_health',
+           'run_training', 'finished_run', 'train_variant', 'parse_setting', 'parse_sets', 'rupr_train', 'main']
 
 # %% ../nbs/13_train.ipynb #ddec12e3
 @dataclass
@@ -236,70 +237,6 @@ def save_atomic(obj, path:Path):
     torch.save(obj, tmp)
     os.replace(tmp, path)
 
-# %% ../nbs/13_train.ipynb #d3df5e79
-class MetricsLog:
-    "Rows of metrics to `metrics.csv` (and TensorBoard when installed); a no-op off rank 0."
-    cols = ['epoch', 'step', 'global_step', 'loss', 'images_per_s', 'lr', 'elapsed_s',
-            *HEALTH]
-    def __init__(self, out:Path|None, # the run folder (None: log nothing)
-                 upto:int=0,          # the run's optimiser steps so far: later rows (after its checkpoint) go
-                ):
-        self.path, self.tb = (out/'metrics.csv' if out else None), None
-        if self.path is None: return
-        if self.path.exists(): self._trim(upto)
-        else: self.path.write_text(','.join(self.cols) + '\n')
-        try:
-            from torch.utils.tensorboard import SummaryWriter
-            self.tb = SummaryWriter(str(out/'tb'))
-        except Exception: self.tb = None
-
-# %% ../nbs/13_train.ipynb #071c3a7e
-@patch
-def _trim(self:MetricsLog, upto:int):
-    "Keep the rows of `metrics.csv` up to global step `upto`; a `RadarError` if its header is not ours."
-    lines = self.path.read_text().splitlines()
-    head = ','.join(self.cols)
-    if not lines or lines[0] != head:
-        raise RadarError(f"{self.path}: header {lines[0] if lines else ''!r}, expected {head!r}: not the "
-                         f"metrics of a run; choose another --out")
-    def step(i, line):
-        try: return int(line.split(',')[2])
-        except (IndexError, ValueError): raise RadarError(f"{self.path}: line {i + 2} is {line!r}") from None
-    keep = [line for i, line in enumerate(lines[1:]) if line.strip() and step(i, line) <= upto]
-    self.path.write_text('\n'.join([head, *keep]) + '\n')
-
-# %% ../nbs/13_train.ipynb #ec3a2b40
-@patch
-def __call__(self:MetricsLog, **row):
-    "Append one row (floats to 6 significant digits; a column not given is left empty)."
-    if self.path is None: return
-    text = ','.join(f"{row[c]:.6g}" if isinstance(row.get(c), float) else str(row.get(c, '')) for c in self.cols)
-    with open(self.path, 'a') as fh: fh.write(text + '\n')
-    if self.tb:
-        for k in ('loss', 'images_per_s', 'lr', *HEALTH):
-            if isinstance(row.get(k), float) and math.isfinite(row[k]): self.tb.add_scalar(k, row[k], row['global_step'])
-
-# %% ../nbs/13_train.ipynb #36cd5866
-@patch
-def close(self:MetricsLog):
-    "Close the TensorBoard writer (if any)."
-    if self.tb: self.tb.close()
-
-# %% ../nbs/13_train.ipynb #fd82a7d1
-class Window:
-    "Losses and images since the last metrics row."
-    def __init__(self, t:float): self.t, self.imgs, self.losses = t, 0, []
-
-    def add(self, loss:float, n:int):
-        self.imgs += n
-        self.losses.append(loss)
-
-    def flush(self, now:float) -> tuple[float, float]:
-        "(mean loss, images per second) of the window, which then starts again at `now`."
-        res = float(np.mean(self.losses)), self.imgs / max(now - self.t, 1e-9)
-        self.t, self.imgs, self.losses = now, 0, []
-        return res
-
 # %% ../nbs/13_train.ipynb #f7d8c645
 def batch_stream(sampler:InstanceSampler, caches:list, device:torch.device,
                  start:tuple,      # (epoch, step) of the first batch
@@ -315,41 +252,6 @@ def batch_stream(sampler:InstanceSampler, caches:list, device:torch.device,
         b = sampler.batch(e, s)
         yield e, s, b, load_batch(caches, b, device)
         s += 1
-
-# %% ../nbs/13_train.ipynb #ad349aaa
-def _fill(items, q:queue.Queue, stop:threading.Event):
-    "Put `items` into `q`, then None (an error is put as it is); give up when `stop` is set."
-    try:
-        for item in items:
-            while not stop.is_set():
-                try:
-                    q.put(item, timeout=0.1)
-                    break
-                except queue.Full: pass
-            if stop.is_set(): return
-    except BaseException as e:
-        q.put(e)
-        return
-    q.put(None)
-
-# %% ../nbs/13_train.ipynb #c3c40bab
-def prefetch(items,    # an iterable, consumed in a background thread
-             depth:int, # items prepared ahead (0: none, no thread)
-            ):
-    "`items`, prepared `depth` ahead in a background thread; its errors are raised here."
-    if depth <= 0:
-        yield from items
-        return
-    q, stop = queue.Queue(depth), threading.Event()
-    th = threading.Thread(target=_fill, args=(items, q, stop), daemon=True)
-    th.start()
-    try:
-        while (item := q.get()) is not None:
-            if isinstance(item, BaseException): raise item
-            yield item
-    finally:
-        stop.set()
-        th.join(timeout=5)
 
 # %% ../nbs/13_train.ipynb #9c6ed3cb
 @dataclass
