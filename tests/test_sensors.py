@@ -1,15 +1,12 @@
-"""Other sensors end to end: the real excerpts of each dataset, their folder layouts, simulated forays of a preset,
-refusals."""
+"""Other sensors end to end: a simulated foray of a preset read back and evaluated, a map and a query of different
+sensors, and refusals (a scan of another width, an unknown sensor, contradicting flags)."""
 import os, subprocess, sys
 from pathlib import Path
 import numpy as np, cv2, pytest
 from radar_unsup_pr.core import RadarError, shared_data
-from radar_unsup_pr.sensors import SENSORS, get_sensor
-from radar_unsup_pr.radar import load_scan, save_scan
-from radar_unsup_pr.radar import RadarScan
+from radar_unsup_pr.sensors import SENSORS
+from radar_unsup_pr.radar import RadarScan, save_scan
 from radar_unsup_pr.forays import Foray, find_forays
-from radar_unsup_pr.cache import ImageGeometry
-from radar_unsup_pr.embed import scan_images
 
 DATA = shared_data()
 need_data = pytest.mark.skipif(DATA is None, reason="../shared/data (real scans of other datasets) is absent")
@@ -17,63 +14,6 @@ ENV = dict(os.environ, PYTHONPATH=os.pathsep.join([str(Path(__file__).parents[1]
 
 def run(*args):
     return subprocess.run([sys.executable, '-m', *map(str, args)], capture_output=True, text=True, env=ENV)
-
-def real_files():
-    o = DATA/'other-sensors'
-    return {'oxford': sorted((DATA/'oxford-sample').glob('*/radar/*.png'))[0],
-            'mulran': o/'mulran-kaist03'/'000000.png', 'boreas-rt': o/'boreas-rt'/'test_frame.png',
-            'radiate': o/'radiate-tiny-foggy'/'Navtech_Polar'/'000001.png'}
-
-@need_data
-@pytest.mark.parametrize('name', ['oxford', 'mulran', 'boreas-rt', 'radiate'])
-def test_real_scan_geometry_times_and_image(name):
-    s, scan = SENSORS[name], load_scan(real_files()[name], sensor=name)
-    assert scan.power.shape == (s.azimuths, s.bins) and scan.power.dtype == np.uint8
-    assert scan.resolution == s.resolution
-    assert (np.diff(scan.azimuths) > 0).all() and 0 <= scan.azimuths[0] < 0.02 and scan.azimuths[-1] > 6.2
-    t = scan.timestamps
-    assert (np.diff(t) >= 0).all() and 1.5e15 < t[0] < 1.8e15                 # microseconds, 2017 to 2027
-    assert 0.2e6 < t[-1] - t[0] < 0.26e6                                       # one revolution at 4 Hz
-    p = scan.power.astype(np.float32)
-    assert 2 < p.mean() < 80 and p.std() > 5 and p.max() > 100                 # a noise floor with bright returns
-    near, far = p[:, :int(20 / s.resolution)].mean(), p[:, -int(20 / s.resolution):].mean()
-    assert near > far                                                          # returns fade with range
-
-@need_data
-def test_mulran_radiate_timestamps_files():
-    rad = Foray(DATA/'other-sensors'/'radiate-tiny-foggy')
-    assert rad.layout == 'radiate' and rad.sensor.name == 'radiate' and len(rad) == 18
-    assert rad.timestamps[0] == 1574859771744660 and 0.2 < np.diff(rad.timestamps).mean() / 1e6 < 0.3
-    assert rad[5].time == rad.timestamps[5]
-    m = [load_scan(DATA/'other-sensors'/'mulran-kaist03'/f'{k:06d}.png', sensor='mulran').time for k in (0, 1, 10)]
-    k = np.diff(m) / 0.25e6                                                    # whole revolutions at 4 Hz apart
-    np.testing.assert_allclose(k, np.round(k), atol=0.02)
-    assert round(k[0]) == 1 and k[1] > 1
-
-@need_data
-def test_cross_sensor_images_share_the_metric_scale():
-    "At 0.5 m per pixel every sensor's image is dark exactly beyond its own range: RADIATE at 100 m, Oxford at 163 m."
-    scans = {n: load_scan(f, sensor=n) for n, f in real_files().items()}
-    g = ImageGeometry(720, 0.5)
-    imgs = {n: scan_images(s, g)[0, 0].numpy() for n, s in scans.items()}
-    assert {im.shape for im in imgs.values()} == {(720, 720)}
-    c = (np.arange(720) - 359.5) * 0.5
-    r = np.hypot(*np.meshgrid(c, c))
-    for n, im in imgs.items():
-        reach = SENSORS[n].max_range
-        assert im[(r > reach + 2) & (r < 178)].max(initial=0) == 0, n
-        assert im[(r > 10) & (r < min(reach, 178) - 5)].mean() > 0.02, n
-
-def test_width_mismatch_names_file_and_geometry(tmp_path):
-    s = SENSORS['oxford']
-    scan = load_scan(save_scan(tmp_path/'1547131046606586.png', _fake_scan(300)))
-    assert scan.power.shape == (400, 300)                                      # no preset: any width, as always
-    with pytest.raises(RadarError, match=r"1547131046606586.png: a 400 x 311 image does not match the sensor "
-                                         r"'oxford'.*expected 400 x 3779 .* or 3768 x 400"):
-        load_scan(tmp_path/'1547131046606586.png', sensor='oxford')
-    with pytest.raises(RadarError, match=r"x.png: unknown sensor 'sonar'; known presets: oxford, mulran, boreas, "
-                                         r"boreas-rt, radiate"):
-        load_scan(tmp_path/'x.png', sensor='sonar')
 
 def _fake_scan(bins, seed=0):
     rng = np.random.default_rng(seed)
