@@ -21,7 +21,7 @@ import numpy as np
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.train import train_variant, make_config, build_caches, PROFILES
 from radar_unsup_pr.embed import embed_foray
-from radar_unsup_pr.metrics import recall_at_n
+from radar_unsup_pr.metrics import recall_at_n, PAPER_PROTOCOL
 from radar_unsup_pr.loss import effective_rank, mean_cosine
 from radar_unsup_pr.reproduce import read_split, recall_by_direction, evaluate_one
 
@@ -103,7 +103,7 @@ def scores(q, db, qf:Foray, mf:Foray) -> dict:
     "Recall@1 overall and by direction, as `rupr_reproduce` computes them, and the map embeddings' health."
     with warnings.catch_warnings():
         warnings.simplefilter('ignore')
-        r = recall_at_n(q.emb, db.emb, q.xy, db.xy, ns=(1,), radius=25.0)
+        r = recall_at_n(q.emb, db.emb, q.xy, db.xy, ns=(1,), protocol=PAPER_PROTOCOL)
     d = recall_by_direction(q, db, qf, mf)
     return dict(recall_at_1=float(r[1]), recall_at_1_same=d['same'], recall_at_1_reversed=d['reversed'],
                 n_same=d['n_same'], n_reversed=d['n_reversed'], map_effective_rank=effective_rank(db.emb),

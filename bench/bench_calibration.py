@@ -18,7 +18,7 @@ from radar_unsup_pr.drive import DriveConfig
 from radar_unsup_pr.simulate import plan_world, render_forays
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.baselines import foray_descriptors, baseline_metric
-from radar_unsup_pr.metrics import recall_at_n
+from radar_unsup_pr.metrics import recall_at_n, PAPER_PROTOCOL
 from radar_unsup_pr.reproduce import recall_by_direction
 
 BASES = ('fft_radvlad', 'radvlad', 'scan_context', 'raw')
@@ -92,7 +92,7 @@ def score(m, q, name, cache_dir):
     metric = baseline_metric(name)
     with warnings.catch_warnings():
         warnings.simplefilter('ignore')
-        a = recall_at_n(qq.emb, db.emb, qq.xy, db.xy, ns=(1,), radius=25.0, metric=metric)
+        a = recall_at_n(qq.emb, db.emb, qq.xy, db.xy, ns=(1,), protocol=PAPER_PROTOCOL, metric=metric)
     d = recall_by_direction(qq, db, q, m, metric=metric)
     return float(a[1]), d['same'], d['reversed'], d['n_same'], d['n_reversed']
 

@@ -15,7 +15,7 @@ from .cache import ImageGeometry
 from .embed import (Embeddings, embed_foray, load_model, save_embeddings, saved_embeddings,
                                   embedding_key, model_digest, file_digest)
 from .metrics import (place_metrics, UndefinedRecallWarning, PRCurve, jsonable, numeric_keys,
-                                    save_metrics, load_metrics, check_radius, check_radii)
+                                    save_metrics, load_metrics, Protocol, PAPER_PROTOCOL, LOOP_CLOSURE_S)
 from .baselines import BASELINES, baseline_metric, check_baseline, fits_on_map, foray_descriptors
 from .figures import match_images, plot_matrices, plot_pr_curves, plot_recall_at_n, save_figure
 from .localise import (sequence_report, sequence_markdown, score_matrix, plot_sequence_matches,
@@ -64,17 +64,16 @@ def metrics_title(res:dict) -> str: # results of `evaluate_embeddings`
 
 # %% ../nbs/19_evaluate.ipynb #06690521
 def write_figures(out:Path, query:Embeddings, db:Embeddings, # where; the query's and map's embeddings
-                  res:dict, curve:PRCurve,                    # their results and curve
-                  radius:float=25.0, pos_radius:float=25.0, neg_radius:float=50.0,
-                  exclude_s:float|None=None, metric=None, match_precision:float=0.8, side:int=400,
-                  name:str='', title:str=''):
+                  res:dict, curve:PRCurve,                    # their results (with `match_precision`) and curve
+                  protocol:Protocol=PAPER_PROTOCOL,           # what they were scored under
+                  metric=None,                                # a non-Euclidean distance (Scan Context)
+                  name:str=''):                               # what is evaluated, for the legends
     "`matrices`, `pr_curve` and `recall_at_n` (PNG and PDF) and `pr_curve.npz` in `out`."
-    thr = curve.threshold_at(match_precision)
-    mi = match_images(query.emb, db.emb, query.xy, db.xy, thr if math.isfinite(thr) else -1.0, radius, pos_radius,
-                      neg_radius, side, query_t=query.timestamps, db_t=db.timestamps, exclude_s=exclude_s,
-                      metric=metric)
-    save_figure(plot_matrices(mi, match_precision, radius, title), out/'matrices')
-    if curve.n_pos: save_figure(plot_pr_curves({name or 'embedding': curve}), out/'pr_curve')
+    thr = curve.threshold_at(res['match_precision'])
+    mi = match_images(query.emb, db.emb, query.xy, db.xy, thr if math.isfinite(thr) else -1.0, protocol,
+                      query_t=query.timestamps, db_t=db.timestamps, metric=metric)
+    save_figure(plot_matrices(mi, res['match_precision'], protocol, metrics_title(res)), out/'matrices')
+    if curve.n_pos: save_figure(plot_pr_curves({name or 'embedding': curve}, protocol=protocol), out/'pr_curve')
     if res['n_localisable']:
         save_figure(plot_recall_at_n({name or 'embedding': res['recall_at_n']}), out/'recall_at_n')
     np.savez(out/'pr_curve.npz', thresholds=curve.thresholds, tp=curve.tp, fp=curve.fp, n_pos=curve.n_pos,
@@ -84,27 +83,23 @@ def write_figures(out:Path, query:Embeddings, db:Embeddings, # where; the query'
 def evaluate_embeddings(query:Embeddings, # the query foray's embeddings (or descriptors)
                         db:Embeddings,    # the map's
                         out:str|Path|None=None, # folder for metrics.json, metrics.md and figures (None: none)
-                        radius:float=25.0, pos_radius:float=25.0, neg_radius:float=50.0,
-                        exclude_s:float|None=None, # loop-closure mode (seconds)
+                        protocol:Protocol=PAPER_PROTOCOL, # which pairs count and how (`exclude_s`: loop closure)
                         metric=None,               # a non-Euclidean distance (Scan Context)
                         match_precision:float=0.8, # precision of the ball-search match matrix (Fig. 2c)
-                        figures:bool=True, side:int=400, # draw figures; their matrices' size
+                        figures:bool=True,         # draw figures
                         name:str='',               # what is evaluated, for titles
                        ) -> dict:                  # the results (fractions) as `metrics.load_metrics` reads them back
     "All metrics of `query` against `db`, and (with `out`) the files and figures."
-    res, curve = place_metrics(query.emb, db.emb, query.xy, db.xy, tuple(range(1, 26)), (0.95, 0.98, 0.99), radius,
-                               pos_radius, neg_radius, query_t=query.timestamps, db_t=db.timestamps,
-                               exclude_s=exclude_s, metric=metric)
+    res, curve = place_metrics(query.emb, db.emb, query.xy, db.xy, tuple(range(1, 26)), (0.95, 0.98, 0.99), protocol,
+                               query_t=query.timestamps, db_t=db.timestamps, metric=metric)
     res.update(query=query.foray, map=db.foray, evaluated=name or query.checkpoint, match_precision=match_precision)
     res = numeric_keys(jsonable(res))
     if out is None: return res
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     save_metrics(out/'metrics.json', res)
-    title = metrics_title(res)
-    (out/'metrics.md').write_text(metrics_markdown(res, title))
-    if figures: write_figures(out, query, db, res, curve, radius, pos_radius, neg_radius, exclude_s, metric,
-                              match_precision, side, name, title)
+    (out/'metrics.md').write_text(metrics_markdown(res, metrics_title(res)))
+    if figures: write_figures(out, query, db, res, curve, protocol, metric, name)
     return res
 
 # %% ../nbs/19_evaluate.ipynb #27347713
@@ -218,13 +213,11 @@ def check_positions(map_foray:Foray, query_foray:Foray):
 
 # %% ../nbs/19_evaluate.ipynb #ddbfb6c1
 def baseline_geometry(checkpoint=None,                # a checkpoint whose geometry the baseline should use
-                      cart_width:int|None=None,       # else these (default: the paper's 256 px...)
-                      cart_resolution:float|None=None, # ...at 0.5 m)
+                      geometry:ImageGeometry|None=None, # else this (default: the paper's, `ImageGeometry()`)
                      ) -> ImageGeometry:
     "The images a baseline is evaluated on."
-    given = {k: v for k, v in (('cart_width', cart_width), ('cart_resolution', cart_resolution)) if v is not None}
-    geometry = load_model(checkpoint, 'cpu')[1] if checkpoint else None
-    return geometry or ImageGeometry(**given)
+    trained = load_model(checkpoint, 'cpu')[1] if checkpoint else None
+    return trained or geometry or ImageGeometry()
 
 # %% ../nbs/19_evaluate.ipynb #314c721c
 def add_sequence_results(res:dict,                  # from `evaluate_embeddings`
@@ -232,13 +225,13 @@ def add_sequence_results(res:dict,                  # from `evaluate_embeddings`
                          query_foray:Foray, map_foray:Foray, # their forays (for headings)
                          seq_len:int,               # K
                          out:str|Path|None=None,    # the evaluation folder (None: nothing written)
-                         radius:float=25.0, pos_radius:float=25.0, neg_radius:float=50.0,
-                         exclude_s:float|None=None, metric=None,
+                         protocol:Protocol=PAPER_PROTOCOL, # which pairs count and how
+                         metric=None,               # a non-Euclidean distance (Scan Context)
                          figures:bool=True,         # also sequence_matches.png / .pdf
                         ) -> dict:                  # `res` with the sequence results under 'sequence'
     "Sequence matching of `seq_len` scans beside single scans, per direction, added to an evaluation's results."
     rep = sequence_report(query, db, seq_len, query_foray.headings[query.index], map_foray.headings[db.index],
-                          radius, pos_radius, neg_radius, exclude_s, metric)
+                          protocol, metric)
     res['sequence'] = jsonable(rep)
     if out is None: return res
     out = Path(out)
@@ -247,7 +240,7 @@ def add_sequence_results(res:dict,                  # from `evaluate_embeddings`
         f.write('\n' + sequence_markdown(res['sequence'], f'Single scans and sequences of {seq_len}'))
     if figures:
         D, S = (score_matrix(query.emb, db.emb, k, metric=metric) for k in (1, seq_len))
-        fig = plot_sequence_matches(D, S, seq_len, truth=nearest_places(query.xy, db.xy, radius),
+        fig = plot_sequence_matches(D, S, seq_len, truth=nearest_places(query.xy, db.xy, protocol),
                                     title=f'{query.foray} against {db.foray}: K = {seq_len}')
         save_figure(fig, out/'sequence_matches')
     return res
@@ -255,14 +248,13 @@ def add_sequence_results(res:dict,                  # from `evaluate_embeddings`
 # %% ../nbs/19_evaluate.ipynb #1b513ddc
 def score_forays(q:Embeddings, db:Embeddings,      # the query's and the map's embeddings
                  qp:Foray, mp:Foray, out:Path,     # their forays; the evaluation folder
-                 exclude:float|None, baseline:str|None, name:str, # loop-closure seconds; what is evaluated
+                 protocol:Protocol, baseline:str|None, name:str, # which pairs count and how; what is evaluated
                  seq:int|None=None, **kw) -> dict: # sequences of `seq` scans too; `evaluate_embeddings` arguments
     "The metrics (and files) of `q` against `db`, with sequences when `seq` is given."
     metric = baseline_metric(baseline) if baseline else None
-    res = evaluate_embeddings(q, db, out, exclude_s=exclude, metric=metric, name=name, **kw)
+    res = evaluate_embeddings(q, db, out, protocol, metric, name=name, **kw)
     if seq is None: return res
-    skw = {k: kw[k] for k in ('radius', 'pos_radius', 'neg_radius', 'figures') if k in kw}
-    return add_sequence_results(res, q, db, qp, mp, seq, out, exclude_s=exclude, metric=metric, **skw)
+    return add_sequence_results(res, q, db, qp, mp, seq, out, protocol, metric, kw.get('figures', True))
 
 # %% ../nbs/19_evaluate.ipynb #2e5d31d4
 def evaluation_markdown(res:dict) -> str: # results of `evaluate_forays`
@@ -276,9 +268,9 @@ def evaluation_markdown(res:dict) -> str: # results of `evaluate_forays`
 def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
                     checkpoint=None, baseline:str|None=None, weights=None, # what is evaluated
                     embeddings=None,                # folder of saved embeddings (default OUT/embeddings)
-                    exclude_s:float|None=None,      # default 30 s when the query is the map
-                    cart_width=None, cart_resolution=None, batch_size:int=64, device=None, cache_dir=None,
-                    progress:bool=True,
+                    protocol:Protocol=PAPER_PROTOCOL, # without `exclude_s`, `LOOP_CLOSURE_S` when the query is the map
+                    geometry:ImageGeometry|None=None, # the images of baselines (default: the checkpoint's, or the paper's)
+                    batch_size:int=64, device=None, cache_dir=None, progress:bool=True,
                     seq:int|None=None,              # also sequences of this many scans (`add_sequence_results`)
                     **kw,                           # `evaluate_embeddings` arguments
                    ) -> dict:
@@ -286,13 +278,11 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
     out, mp, qp = check_out(out), Foray(map), Foray(query)
     check_same_sensor(mp, qp)   # map and query from one sensor preset
     check_positions(mp, qp)     # readable, and in one frame
-    check_radius(kw.get('radius', 25.0))
-    check_radii(kw.get('pos_radius', 25.0), kw.get('neg_radius', 50.0))
     same = mp.path.resolve() == qp.path.resolve()
-    exclude = exclude_s if exclude_s is not None else (30.0 if same else None)
+    if same and protocol.exclude_s is None: protocol = protocol.but(exclude_s=LOOP_CLOSURE_S)
     if baseline is not None: check_baseline(baseline)   # an unknown name fails before any work
     elif checkpoint is not None: model_digest(checkpoint)  # so does a missing checkpoint
-    geometry = None if baseline is None else baseline_geometry(checkpoint, cart_width, cart_resolution)
+    geometry = None if baseline is None else baseline_geometry(checkpoint, geometry)
     folder = Path(embeddings) if embeddings else out/'embeddings'
     ekw = dict(checkpoint=checkpoint, baseline=baseline, folder=folder, geometry=geometry, weights=weights,
                batch_size=batch_size, device=device, cache_dir=cache_dir, progress=progress)
@@ -303,7 +293,7 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
             for f in ('metrics.json', 'metrics.md'): (out/f).unlink(missing_ok=True)  # none left from before
             db = foray_embeddings(mp, map_foray=mp, **ekw)
             q = db if same else foray_embeddings(qp, map_foray=mp, **ekw)
-            return score_forays(q, db, qp, mp, out, exclude, baseline, name, seq, **kw)
+            return score_forays(q, db, qp, mp, out, protocol, baseline, name, seq, **kw)
     finally:
         if new and out.is_dir() and not any(out.iterdir()): out.rmdir()    # nothing that looks like a result
 
@@ -315,9 +305,9 @@ def rupr_evaluate(map:Param('the map (database) foray folder', str, required=Tru
                   checkpoint:str=None,      # checkpoint file or run folder (from rupr_train)
                   baseline:Param(f"evaluate a baseline instead: {', '.join(BASELINES)}", str)=None,
                   weights:str=None,         # torchvision VGG-19 ImageNet weights file, for --baseline vgg19_imagenet
-                  radius:float=25.0,        # Recall@N radius, metres
-                  pos_radius:float=25.0,    # ball search: true positives within, metres
-                  neg_radius:float=50.0,    # ball search: false positives beyond, metres
+                  radius:float=PAPER_PROTOCOL.radius,         # Recall@N radius, metres
+                  pos_radius:float=PAPER_PROTOCOL.pos_radius, # ball search: true positives within, metres
+                  neg_radius:float=PAPER_PROTOCOL.neg_radius, # ball search: false positives beyond, metres
                   exclude_s:float=None,     # ignore pairs closer in time (seconds); default 30 when --query is --map
                   match_precision:float=0.8, # precision of the ball-search match matrix figure
                   embeddings:str=None,      # folder of saved embeddings to reuse (default OUT/embeddings)
@@ -335,9 +325,13 @@ def rupr_evaluate(map:Param('the map (database) foray folder', str, required=Tru
         warnings.simplefilter('always', UndefinedRecallWarning)
         try:
             if checkpoint is None and baseline is None: raise RadarError('give --checkpoint or --baseline')
-            res = evaluate_forays(map, query, out, checkpoint, baseline, weights, embeddings, exclude_s, cart_width,
-                                  cart_resolution, batch_size, device, cache_dir, not quiet, seq, radius=radius,
-                                  pos_radius=pos_radius, neg_radius=neg_radius, match_precision=match_precision,
+            protocol = PAPER_PROTOCOL.but(radius=radius, pos_radius=pos_radius, neg_radius=neg_radius,
+                                          exclude_s=exclude_s)
+            given = {k: v for k, v in dict(cart_width=cart_width, cart_resolution=cart_resolution).items()
+                     if v is not None}
+            geometry = ImageGeometry(**given) if given else None
+            res = evaluate_forays(map, query, out, checkpoint, baseline, weights, embeddings, protocol, geometry,
+                                  batch_size, device, cache_dir, not quiet, seq, match_precision=match_precision,
                                   figures=figures)
         except RadarError as e:
             print(f"rupr_evaluate: error: {e}", file=sys.stderr)

@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt
 import seaborn as sns
 from .core import RadarError
 from .sampling import VARIANTS
-from .metrics import check_pairs, pair_blocks, MAX_PAIRS
+from .metrics import check_pairs, pair_blocks, MAX_PAIRS, Protocol, PAPER_PROTOCOL
 
 # %% auto #0
 __all__ = ['TP_COLOUR', 'FP_COLOUR', 'PGFPLOTS_COLUMNS', 'KINDS', 'save_figure', 'MatchImages', 'binning', 'bin_block',
@@ -71,24 +71,24 @@ def bin_block(d, g2, ex,           # a block of `pair_blocks`
 # %% ../nbs/18_figures.ipynb #ac9a858f
 def match_images(query_emb, db_emb, query_xy, db_xy, # as in `metrics.recall_at_n`
                  threshold:float,      # ball-search embedding-distance threshold (e.g. `PRCurve.threshold_at(0.8)`)
-                 radius:float=25.0, pos_radius:float=25.0, neg_radius:float=50.0,
+                 protocol:Protocol=PAPER_PROTOCOL, # its radii (ground truth, matches, top-1) and `exclude_s`
                  side:int=400,         # at most this many rows and columns
-                 *, query_t=None, db_t=None, exclude_s:float|None=None, metric=None, max_pairs:int=MAX_PAIRS,
+                 *, query_t=None, db_t=None, metric=None, max_pairs:int=MAX_PAIRS,
                 ) -> MatchImages:
     "Fig. 2's matrices, binned to at most `side` x `side`, computed in blocks."
-    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, query_t, db_t, exclude_s, metric)
+    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, query_t, db_t, protocol, metric)
     rows, starts = binning(len(ps.q), len(ps.db), side)
     sub_t = None if query_t is None else np.asarray(query_t)[rows]
-    sub = check_pairs(ps.q[rows], ps.db, ps.q_xy[rows], ps.db_xy, sub_t, db_t, exclude_s, metric)
+    sub = check_pairs(ps.q[rows], ps.db, ps.q_xy[rows], ps.db_xy, sub_t, db_t, protocol, metric)
     h, w = len(rows), len(starts)
     gt, tp, fp = np.zeros((h, w), bool), np.zeros((h, w), np.int64), np.zeros((h, w), np.int64)
     dist, t1c, t1ok = np.zeros((h, w), np.float32), np.zeros(h, np.int64), np.zeros(h, bool)
     col_of = np.searchsorted(starts, np.arange(len(ps.db)), 'right') - 1
     for sl, d, g2, ex in pair_blocks(sub, max_pairs):
-        dist[sl], gt[sl], tp[sl], fp[sl], j = bin_block(d, g2, ex, starts, np.float32(threshold), pos_radius,
-                                                        neg_radius)
+        dist[sl], gt[sl], tp[sl], fp[sl], j = bin_block(d, g2, ex, starts, np.float32(threshold),
+                                                        protocol.pos_radius, protocol.neg_radius)
         t1c[sl] = col_of[j]
-        t1ok[sl] = g2[np.arange(len(j)), j] <= radius ** 2
+        t1ok[sl] = g2[np.arange(len(j)), j] <= protocol.radius ** 2
     return MatchImages(rows, starts, gt, dist, tp, fp, t1c, t1ok, float(threshold))
 
 # %% ../nbs/18_figures.ipynb #6af8d13e
@@ -105,7 +105,7 @@ def matches_rgb(tp:np.ndarray, fp:np.ndarray) -> np.ndarray: # (h, w) counts -> 
 # %% ../nbs/18_figures.ipynb #64cca8cd
 def plot_matrices(mi:MatchImages,     # from `match_images`
                   precision:float|None=None, # the precision the threshold was chosen for (for the title)
-                  radius:float=25.0,
+                  protocol:Protocol=PAPER_PROTOCOL, # its Recall@N radius (for the title)
                   title:str='',       # a title above the four panels
                  ):
     "The paper's Fig. 2: (a) ground truth, (b) embedding distances, (c) ball-search matches, (d) top-1 matches."
@@ -124,7 +124,7 @@ def plot_matrices(mi:MatchImages,     # from `match_images`
     ax[3].scatter(mi.top1_col, np.arange(h), c=colours, s=4, marker='s', linewidths=0)
     ax[3].set_xlim(-.5, w - .5)
     ax[3].set_ylim(h - .5, -.5)
-    ax[3].set_title(f'(d) top-1 candidate, {radius:g} m')
+    ax[3].set_title(f'(d) top-1 candidate, {protocol.radius:g} m')
     step = lambda idx: idx[1] - idx[0] if len(idx) > 1 else 1
     for a in ax:
         a.set_xlabel(f'map scan (columns of {step(mi.col_starts)})')
@@ -142,7 +142,8 @@ def thin(x:np.ndarray, n:int=2000) -> np.ndarray:
 
 # %% ../nbs/18_figures.ipynb #118d3f33
 def plot_pr_curves(curves:dict, # {name: PRCurve}
-                   ax=None):
+                   ax=None,      # draw into this axis (default: a new figure)
+                   protocol:Protocol=PAPER_PROTOCOL): # the radii of the ball search (for the title)
     "Ball-search precision against recall, in percent, one line per name."
     fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(5, 3.6))
     for (name, c), col in zip(curves.items(), sns.color_palette('deep', len(curves))):
@@ -153,7 +154,7 @@ def plot_pr_curves(curves:dict, # {name: PRCurve}
     ax.set_ylim(0, 101)
     ax.grid(alpha=.3)
     ax.legend()
-    ax.set_title('ball search (25 m / 50 m)')
+    ax.set_title(f'ball search ({protocol.pos_radius:g} m / {protocol.neg_radius:g} m)')
     return fig
 
 # %% ../nbs/18_figures.ipynb #98faf374

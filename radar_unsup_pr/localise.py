@@ -18,7 +18,7 @@ from .radar import RadarScan
 from .forays import Foray
 from .cache import ImageGeometry
 from .embed import Embeddings, load_model, scan_images
-from .metrics import embedding_distances, l2_normalise, place_metrics
+from .metrics import embedding_distances, l2_normalise, place_metrics, Protocol, PAPER_PROTOCOL, LOOP_CLOSURE_S
 from .database import PlaceDatabase
 
 # %% auto #0
@@ -175,23 +175,23 @@ def travel_directions(q_xy:np.ndarray, q_yaw:np.ndarray, # (n, 2) metres and (n,
 
 # %% ../nbs/16a_localise.ipynb #eb5594cb
 def nearest_places(q_xy:np.ndarray, m_xy:np.ndarray, # (n, 2) and (m, 2) metres
-                   radius:float=25.0,                 # farther than this: no true place (NaN)
+                   protocol:Protocol=PAPER_PROTOCOL,  # farther than its `radius`: no true place (NaN)
                   ) -> np.ndarray:                    # (n,) float64 map rows, NaN where none is near
-    "The nearest map place of each query position, NaN beyond `radius`."
+    "The nearest map place of each query position, NaN beyond the protocol's `radius`."
     from scipy.spatial import cKDTree
     d, j = cKDTree(np.asarray(m_xy)).query(np.asarray(q_xy))
-    return np.where(d <= radius, j, np.nan)
+    return np.where(d <= protocol.radius, j, np.nan)
 
 # %% ../nbs/16a_localise.ipynb #a72aa57e
 def place_summary(q, db, q_xy, db_xy,   # descriptors (or row numbers, with `metric`) and positions
-                  radius:float=25.0, pos_radius:float=25.0, neg_radius:float=50.0,
-                  **kw,                  # query_t, db_t, exclude_s, metric: as `metrics.place_metrics`
+                  protocol:Protocol=PAPER_PROTOCOL, # which pairs count and how
+                  **kw,                  # query_t, db_t, metric: as `metrics.place_metrics`
                  ) -> dict:              # Recall@1, Recall@P, F1 and the query count
     "Recall@1, Recall@P (95, 98, 99 %) and F1 of one set of queries; NaN where undefined."
     if not len(q): return dict(recall_at_1=math.nan, recall_at_precision={}, f1=math.nan, n_queries=0)
     with warnings.catch_warnings():
         warnings.simplefilter('ignore')
-        r, _ = place_metrics(q, db, q_xy, db_xy, (1,), (0.95, 0.98, 0.99), radius, pos_radius, neg_radius, **kw)
+        r, _ = place_metrics(q, db, q_xy, db_xy, (1,), (0.95, 0.98, 0.99), protocol, **kw)
     return dict(recall_at_1=r['recall_at_n'][1], recall_at_precision=r['recall_at_precision'],
                 f1=r['f_scores']['F1'], n_queries=r['n_localisable'])
 
@@ -205,24 +205,23 @@ def sequence_report(query:Embeddings, db:Embeddings, # the query's and the map's
                     seq_len:int,                     # K
                     q_yaw:np.ndarray|None=None, # the query's headings (None: no split by direction)
                     m_yaw:np.ndarray|None=None, # the map's
-                    radius:float=25.0, pos_radius:float=25.0, neg_radius:float=50.0,
-                    exclude_s:float|None=None, metric=None, speeds=SPEEDS,
+                    protocol:Protocol=PAPER_PROTOCOL, # which pairs count and how (its `exclude_s`: loop closure)
+                    metric=None, speeds=SPEEDS,       # a non-Euclidean distance; the speeds sequences try
                    ) -> dict:                        # {'seq_len', 'speeds', 'single': {...}, 'sequence': {...}}
     "Recall@1, Recall@P and F1 of single scans and of sequences of `seq_len`, for all queries and per direction."
     S = score_matrix(query.emb, db.emb, seq_len, speeds, metric=metric)
     rows = np.arange(len(query), dtype=np.float64)[:, None]
     parts = {'all': np.ones(len(query), bool)}
     if q_yaw is not None and m_yaw is not None:
-        same = travel_directions(query.xy, q_yaw, db.xy, m_yaw, query.timestamps, db.timestamps, exclude_s)
+        same = travel_directions(query.xy, q_yaw, db.xy, m_yaw, query.timestamps, db.timestamps,
+                                 protocol.exclude_s)
         parts.update(same=same, reversed=~same)
-    kw = dict(radius=radius, pos_radius=pos_radius, neg_radius=neg_radius, exclude_s=exclude_s)
     rep = dict(seq_len=int(seq_len), speeds=list(speeds), single={}, sequence={})
     for name, m in parts.items():
         t = dict(query_t=query.timestamps[m], db_t=db.timestamps)
-        rep['single'][name] = place_summary(query.emb[m], db.emb, query.xy[m], db.xy, metric=metric, **t, **kw)
-        rep['sequence'][name] = place_summary(rows[m], np.zeros((len(db), 1)), query.xy[m], db.xy,
-                                              metric=_lookup(S),
-                                              **t, **kw)
+        rep['single'][name] = place_summary(query.emb[m], db.emb, query.xy[m], db.xy, protocol, metric=metric, **t)
+        rep['sequence'][name] = place_summary(rows[m], np.zeros((len(db), 1)), query.xy[m], db.xy, protocol,
+                                              metric=_lookup(S), **t)
     return rep
 
 # %% ../nbs/16a_localise.ipynb #093574bc
@@ -368,7 +367,7 @@ def update(self:Localiser,
 def loop_closure(cls:Localiser,
                  encoder,                # a model, checkpoint or run folder
                  seq_len:int=1,          # K
-                 exclude_s:float=30.0,   # seconds: places more recent than this are not matched
+                 exclude_s:float=LOOP_CLOSURE_S, # seconds: places more recent than this are not matched
                  geometry:ImageGeometry|None=None, # the encoder's images (default: the checkpoint's)
                  speeds=SPEEDS, reverse:bool=True,
                  bf16:bool=False,        # embed under bfloat16 autocast
@@ -512,7 +511,7 @@ def open_map(path:str|Path,           # a saved database folder, or a map foray 
 
 # %% ../nbs/16a_localise.ipynb #182638bc
 def localise(map:str|None=None, query:str|None=None, out:str='track.csv', checkpoint=None, seq:int=1,
-             loop_closure:bool=False, exclude_s:float=30.0, threshold:float|None=None, index:str|None=None,
+             loop_closure:bool=False, exclude_s:float=LOOP_CLOSURE_S, threshold:float|None=None, index:str|None=None,
              cache_dir=None, progress:bool=True, bf16:bool=False) -> list[dict]:
     "What `rupr_localise` does (see its arguments), raising `RadarError` on bad input; the track rows."
     if query is None: raise RadarError("give --query (the foray to localise)")
@@ -539,7 +538,7 @@ def rupr_localise(map:str=None,           # a saved PlaceDatabase folder, or a m
                   checkpoint:str=None,    # checkpoint or run folder (default: the database's encoder)
                   seq:int=1,              # K: scans per sequence (1: single scans)
                   loop_closure:bool=False, # match the query against its own past instead of a map
-                  exclude_s:float=30.0,   # loop closure: seconds of the most recent past not matched
+                  exclude_s:float=LOOP_CLOSURE_S, # loop closure: seconds of the most recent past not matched
                   threshold:float=None,   # loop closure: fixes scoring at or below are reported as closures
                   index:str=None,         # search index of a map embedded now: auto, exact, ivf, hnsw
                   cache_dir:str=None,     # polar cache folder (default: $RUPR_CACHE_DIR)

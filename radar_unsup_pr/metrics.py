@@ -4,7 +4,7 @@
 
 # %% ../nbs/15_metrics.ipynb #2ac64cfc
 from __future__ import annotations
-from dataclasses import dataclass
+from dataclasses import dataclass, asdict, fields, replace
 from pathlib import Path
 from typing import Callable, Iterator
 import json, math, warnings
@@ -13,11 +13,12 @@ from fastcore.basics import patch
 from .core import RadarError
 
 # %% auto #0
-__all__ = ['MAX_PAIRS', 'NUMERIC_KEYS', 'UndefinedRecallWarning', 'l2_normalise', 'check_array', 'check_radius', 'check_radii',
-           'PairSet', 'exclusion', 'check_pairs', 'embedding_distances', 'pair_blocks', 'block_ranks',
-           'nearest_true_rank', 'Recalls', 'recalls_from_ranks', 'recall_at_n', 'ThresholdCounter', 'PRCurve',
-           'positive_distances', 'negative_counts', 'scan_pairs', 'pr_curve', 'recall_at_precision', 'f_scores',
-           'place_metrics', 'jsonable', 'numeric_keys', 'save_metrics', 'load_metrics']
+__all__ = ['PAPER_PROTOCOL', 'LOOP_CLOSURE_S', 'MAX_PAIRS', 'NUMERIC_KEYS', 'UndefinedRecallWarning', 'l2_normalise',
+           'check_array', 'check_radius', 'check_radii', 'Protocol', 'PairSet', 'exclusion', 'check_pairs',
+           'embedding_distances', 'pair_blocks', 'block_ranks', 'nearest_true_rank', 'Recalls', 'recalls_from_ranks',
+           'recall_at_n', 'ThresholdCounter', 'PRCurve', 'positive_distances', 'negative_counts', 'scan_pairs',
+           'pr_curve', 'recall_at_precision', 'f_scores', 'place_metrics', 'jsonable', 'numeric_keys', 'save_metrics',
+           'load_metrics']
 
 # %% ../nbs/15_metrics.ipynb #e8e4bc7e
 class UndefinedRecallWarning(UserWarning):
@@ -65,6 +66,63 @@ def check_radii(pos_radius:float, neg_radius:float):
     check_radius(neg_radius, 'neg_radius')
     if neg_radius < pos_radius: raise RadarError(f"neg_radius ({neg_radius}) must be >= pos_radius ({pos_radius})")
 
+# %% ../nbs/15_metrics.ipynb #175efdb2
+@dataclass(frozen=True)
+class Protocol:
+    "How a query foray is scored against a map: the radii, the time exclusion, which queries count, the figure."
+    name: str                       # what results call it
+    radius: float                   # Recall@N: a map scan this close (metres) is a true place
+    pos_radius: float               # ball search: pairs within this (metres) are true positives
+    neg_radius: float               # ball search: pairs beyond this (metres) are false positives
+    exclude_s: float|None = None    # loop closure: pairs closer in time (seconds) do not count; None: all count
+    query_stride: int = 1           # score every this-many-th query
+    drop_beyond: float|None = None  # drop queries with no map scan within this (metres); None: keep them
+    reports: str = 'recall_at_n'    # the figure the protocol reports
+    citation: str = ''              # where its settings come from
+
+    def __post_init__(self):
+        check_radius(self.radius)
+        check_radii(self.pos_radius, self.neg_radius)
+        if self.exclude_s is not None and not self.exclude_s >= 0:
+            raise RadarError(f"exclude_s must be >= 0, got {self.exclude_s}")
+        if int(self.query_stride) != self.query_stride or self.query_stride < 1:
+            raise RadarError(f"query_stride must be a positive integer, got {self.query_stride}")
+        if self.drop_beyond is not None: check_radius(self.drop_beyond, 'drop_beyond')
+
+# %% ../nbs/15_metrics.ipynb #21e59825
+PAPER_PROTOCOL = Protocol('paper', radius=25.0, pos_radius=25.0, neg_radius=50.0, reports='recall_at_n',
+                          citation='Gadd, De Martini and Newman 2021, Unsupervised Place Recognition with Deep '
+                                   'Embedding Learning over Radar Videos, Experimental Setup (after Saftescu et al. '
+                                   '2020, Kidnapped Radar)')
+
+# %% ../nbs/15_metrics.ipynb #a5b58b59
+@patch
+def to_dict(self:Protocol) -> dict:
+    "The protocol as a JSON-able dict (as `metrics.json` records it)."
+    return asdict(self)
+
+# %% ../nbs/15_metrics.ipynb #52e2f51c
+@patch(cls_method=True)
+def from_dict(cls:Protocol, d:dict, # from `Protocol.to_dict` (or JSON)
+             ) -> Protocol:
+    "A protocol back from its dict; a `RadarError` naming unknown or missing settings."
+    known = {f.name for f in fields(cls)}
+    if not isinstance(d, dict) or set(d) - known:
+        raise RadarError(f"not a protocol: unknown settings {sorted(set(d) - known) if isinstance(d, dict) else d}")
+    try: return cls(**d)
+    except TypeError as ex: raise RadarError(f"not a protocol: {ex}") from ex
+
+# %% ../nbs/15_metrics.ipynb #b54c99f9
+LOOP_CLOSURE_S = 30.0   # seconds of the most recent past a loop-closure query is not matched against (default)
+
+# %% ../nbs/15_metrics.ipynb #b4bd9241
+@patch
+def but(self:Protocol, **settings) -> Protocol:
+    "This protocol with some settings changed (and its name saying so); itself when none changes."
+    changed = {k: v for k, v in settings.items() if getattr(self, k) != v}
+    if not changed: return self
+    return replace(self, name=f"{self.name} with " + ', '.join(f'{k}={v}' for k, v in changed.items()), **changed)
+
 # %% ../nbs/15_metrics.ipynb #2e0af08c
 @dataclass
 class PairSet:
@@ -94,11 +152,13 @@ def exclusion(query_t, db_t,        # (n_q,), (n_db,) microseconds
 
 # %% ../nbs/15_metrics.ipynb #97f8a713
 def check_pairs(query_emb, db_emb, query_xy, db_xy, # as in `recall_at_n`
-                query_t=None, db_t=None,            # (n,) int64 microseconds, needed with `exclude_s`
-                exclude_s:float|None=None,          # loop-closure mode: ignore pairs closer in time than this
+                query_t=None, db_t=None,            # (n,) int64 microseconds, needed with the protocol's `exclude_s`
+                protocol:Protocol=PAPER_PROTOCOL,   # its `exclude_s`: ignore pairs closer in time than this
                 metric:Callable|None=None,          # a distance other than Euclidean on L2-normalised rows
                ) -> PairSet:
     "Validate the inputs of every metric; raise `RadarError` on anything inconsistent."
+    if protocol.query_stride != 1 or protocol.drop_beyond is not None:
+        raise RadarError(f"protocol {protocol.name}: query_stride and drop_beyond are not scored by these metrics")
     q, db = check_array(query_emb, 'query_emb'), check_array(db_emb, 'db_emb')
     if metric is None: q, db = check_array(q, 'query_emb', 2), check_array(db, 'db_emb', 2)
     qxy = check_array(query_xy, 'query_xy', 2, 2).astype(np.float64)
@@ -111,7 +171,7 @@ def check_pairs(query_emb, db_emb, query_xy, db_xy, # as in `recall_at_n`
         raise RadarError(f"query_emb rows {q.shape[1:]} and db_emb rows {db.shape[1:]} differ in shape")
     if metric is None:   # float64 once, not per block
         q, db = l2_normalise(q, 'query_emb').astype(np.float64), l2_normalise(db, 'db_emb').astype(np.float64)
-    query_t, db_t, ex = exclusion(query_t, db_t, len(q), len(db), exclude_s)
+    query_t, db_t, ex = exclusion(query_t, db_t, len(q), len(db), protocol.exclude_s)
     o = dbxy.mean(0)
     return PairSet(q, db, qxy - o, dbxy - o, query_t if ex else None, db_t if ex else None, ex, metric)
 
@@ -164,13 +224,12 @@ def block_ranks(d:np.ndarray,       # (n, m) embedding distances of a block (exc
 
 # %% ../nbs/15_metrics.ipynb #61ff6f8c
 def nearest_true_rank(ps:PairSet, # from `check_pairs`
-                      radius:float=25.0, # metres: a database entry this close is a true place
+                      protocol:Protocol=PAPER_PROTOCOL, # its `radius`: a database entry this close is a true place
                       max_pairs:int=MAX_PAIRS,
                      ) -> np.ndarray:  # (n_q,) int64 rank of the nearest true place; -1 where there is none
     "For each query, how many database entries are closer in embedding space than its closest true place."
-    check_radius(radius)
     rank = np.full(len(ps.q), -1, np.int64)
-    for sl, d, g2, ex in pair_blocks(ps, max_pairs): rank[sl] = block_ranks(d, g2, ex, radius)
+    for sl, d, g2, ex in pair_blocks(ps, max_pairs): rank[sl] = block_ranks(d, g2, ex, protocol.radius)
     return rank
 
 # %% ../nbs/15_metrics.ipynb #364fcac9
@@ -201,16 +260,14 @@ def recall_at_n(query_emb:np.ndarray, # (n_q, d) query embeddings
                 query_xy:np.ndarray,  # (n_q, 2) query positions, metres
                 db_xy:np.ndarray,     # (n_db, 2) database positions, metres
                 ns=(1, 2, 3),         # numbers of database candidates
-                radius:float=25.0,    # metres: a candidate this close is correct
-                *, query_t=None, db_t=None, # (n,) microseconds, for `exclude_s`
-                exclude_s:float|None=None,  # loop-closure mode: ignore pairs closer in time than this (seconds)
+                protocol:Protocol=PAPER_PROTOCOL, # its `radius` (a candidate this close is correct), `exclude_s`
+                *, query_t=None, db_t=None, # (n,) microseconds, for the protocol's `exclude_s`
                 metric:Callable|None=None,  # another distance: metric(q_block, db) -> (n, n_db)
                 max_pairs:int=MAX_PAIRS,    # pairs held in memory at once
                ) -> Recalls:            # {N: fraction of localisable queries correct at N}
-    "Fraction of queries with a true place (within `radius`) among their N nearest database embeddings."
-    check_radius(radius)
-    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, query_t, db_t, exclude_s, metric)
-    return recalls_from_ranks(nearest_true_rank(ps, radius, max_pairs), ns)
+    "Fraction of queries with a true place (within the protocol's `radius`) among their N nearest database embeddings."
+    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, query_t, db_t, protocol, metric)
+    return recalls_from_ranks(nearest_true_rank(ps, protocol, max_pairs), ns)
 
 # %% ../nbs/15_metrics.ipynb #4b01e8c8
 class ThresholdCounter:
@@ -323,64 +380,58 @@ def negative_counts(ps:PairSet, t:np.ndarray, # the pairs; the curve's threshold
 
 # %% ../nbs/15_metrics.ipynb #6f079656
 def scan_pairs(ps:PairSet,                 # from `check_pairs`
-               rank_radius:float|None=None,  # metres, for Recall@N ranks (None: no ranks)
-               pos_radius:float|None=None,   # metres, for the ball search (None: no curve)
-               neg_radius:float=50.0,        # metres, for the ball search
+               protocol:Protocol=PAPER_PROTOCOL, # its radii
+               ranks:bool=True,              # Recall@N ranks (at the protocol's `radius`)
+               curve:bool=True,              # the ball search's curve (at `pos_radius` and `neg_radius`)
                max_pairs:int=MAX_PAIRS,
-              ) -> tuple[np.ndarray|None, PRCurve|None]: # (nearest-true-place ranks, PR curve)
+              ) -> tuple[np.ndarray, PRCurve|None]: # (nearest-true-place ranks, all -1 without `ranks`; PR curve)
     "Walk the pairs once for the ranks and the positives, and, for the curve, once more for the negatives."
-    if rank_radius is not None: check_radius(rank_radius)
-    if pos_radius is not None: check_radii(pos_radius, neg_radius)
     rank, pos = np.full(len(ps.q), -1, np.int64), []
     for sl, d, g2, ex in pair_blocks(ps, max_pairs):
-        if rank_radius is not None: rank[sl] = block_ranks(d, g2, ex, rank_radius)
-        if pos_radius is not None: pos.append(positive_distances(d, g2, ex, pos_radius))
-    if pos_radius is None: return rank, None
+        if ranks: rank[sl] = block_ranks(d, g2, ex, protocol.radius)
+        if curve: pos.append(positive_distances(d, g2, ex, protocol.pos_radius))
+    if not curve: return rank, None
     pos = np.sort(np.concatenate(pos))
     t = np.unique(pos)
-    fp, n_neg = negative_counts(ps, t, neg_radius, max_pairs)
+    fp, n_neg = negative_counts(ps, t, protocol.neg_radius, max_pairs)
     return rank, PRCurve(t, np.searchsorted(pos, t, 'right').astype(np.int64), fp, len(pos), n_neg)
 
 # %% ../nbs/15_metrics.ipynb #b443e13b
 def pr_curve(query_emb, db_emb, query_xy, db_xy, # as in `recall_at_n`
-             pos_radius:float=25.0, # metres: a predicted match this close is a true positive
-             neg_radius:float=50.0, # metres: one farther than this is a false positive
-             *, query_t=None, db_t=None, exclude_s:float|None=None, metric:Callable|None=None,
+             protocol:Protocol=PAPER_PROTOCOL, # true positives within its `pos_radius`, false beyond `neg_radius`
+             *, query_t=None, db_t=None, metric:Callable|None=None, # as in `recall_at_n`
              max_pairs:int=MAX_PAIRS,
             ) -> PRCurve:
     "The precision-recall curve of the ball search over all query x database pairs."
-    check_radii(pos_radius, neg_radius)
-    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, query_t, db_t, exclude_s, metric)
-    return scan_pairs(ps, None, pos_radius, neg_radius, max_pairs)[1]
+    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, query_t, db_t, protocol, metric)
+    return scan_pairs(ps, protocol, False, True, max_pairs)[1]
 
 # %% ../nbs/15_metrics.ipynb #05031e24
 def recall_at_precision(query_emb, db_emb, query_xy, db_xy, # as in `recall_at_n`
                         precisions=(0.95, 0.98, 0.99),      # precisions P
-                        pos_radius:float=25.0, neg_radius:float=50.0, **kw) -> dict:
+                        protocol:Protocol=PAPER_PROTOCOL, **kw) -> dict:
     "Recall@P of the ball search: {P: best recall at precision >= P} (fractions)."
-    return pr_curve(query_emb, db_emb, query_xy, db_xy, pos_radius, neg_radius, **kw).recall_at(precisions)
+    return pr_curve(query_emb, db_emb, query_xy, db_xy, protocol, **kw).recall_at(precisions)
 
 # %% ../nbs/15_metrics.ipynb #80bf06fa
 def f_scores(query_emb, db_emb, query_xy, db_xy, # as in `recall_at_n`
-             pos_radius:float=25.0, neg_radius:float=50.0, **kw) -> dict:
+             protocol:Protocol=PAPER_PROTOCOL, **kw) -> dict:
     "Best F1, F2 and F0.5 over the ball search's precision-recall curve."
-    return pr_curve(query_emb, db_emb, query_xy, db_xy, pos_radius, neg_radius, **kw).f_scores()
+    return pr_curve(query_emb, db_emb, query_xy, db_xy, protocol, **kw).f_scores()
 
 # %% ../nbs/15_metrics.ipynb #2e120321
 def place_metrics(query_emb, db_emb, query_xy, db_xy, # as in `recall_at_n`
                   ns=tuple(range(1, 26)),             # Recall@N for these N
                   precisions=(0.95, 0.98, 0.99),      # Recall@P for these P
-                  radius:float=25.0, pos_radius:float=25.0, neg_radius:float=50.0,
-                  *, query_t=None, db_t=None, exclude_s:float|None=None, metric:Callable|None=None,
+                  protocol:Protocol=PAPER_PROTOCOL,   # which pairs count and how
+                  *, query_t=None, db_t=None, metric:Callable|None=None, # as in `recall_at_n`
                   max_pairs:int=MAX_PAIRS,
                  ) -> tuple[dict, PRCurve]:           # (JSON-ready results in fractions, the PR curve)
     "Recall@N, Recall@P, F-scores and counts of one query foray against one map, checking the inputs once."
-    check_radius(radius)
-    check_radii(pos_radius, neg_radius)
-    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, query_t, db_t, exclude_s, metric)
+    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, query_t, db_t, protocol, metric)
     with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter('always', UndefinedRecallWarning)
-        rank, curve = scan_pairs(ps, radius, pos_radius, neg_radius, max_pairs)
+        rank, curve = scan_pairs(ps, protocol, max_pairs=max_pairs)
         rn = recalls_from_ranks(rank, ns)
         rp, f = curve.recall_at(precisions), curve.f_scores()
     for x in w: warnings.warn(x.message, x.category, stacklevel=2)
@@ -389,7 +440,8 @@ def place_metrics(query_emb, db_emb, query_xy, db_xy, # as in `recall_at_n`
                n_queries=len(ps.q), n_database=len(ps.db), n_localisable=rn.n_queries,
                n_left_out=rn.n_left_out, n_positive_pairs=curve.n_pos, n_negative_pairs=curve.n_neg,
                thresholds={float(p): curve.threshold_at(p) for p in precisions},
-               radius=radius, pos_radius=pos_radius, neg_radius=neg_radius, exclude_s=exclude_s)
+               radius=protocol.radius, pos_radius=protocol.pos_radius, neg_radius=protocol.neg_radius,
+               exclude_s=protocol.exclude_s, protocol=protocol.to_dict())
     return res, curve
 
 # %% ../nbs/15_metrics.ipynb #fd447d72

@@ -8,13 +8,14 @@ import csv, hashlib, json, math, os, shutil, sys, time, warnings
 from dataclasses import dataclass, asdict
 from pathlib import Path
 import numpy as np
+from fastcore.meta import delegates
 from fastcore.script import Param
 from .core import RadarError, cli, run_command
 from .forays import Foray, foray_layout
 from .embed import foray_fingerprint
 from .sampling import VARIANTS
 from .train import train_variant, PROFILES
-from .metrics import recall_at_n
+from .metrics import recall_at_n, Protocol, PAPER_PROTOCOL
 from .baselines import baseline_metric, check_baseline, default_baselines
 from .evaluate import (foray_embeddings, evaluate_embeddings, add_sequence_results, check_out, make_out,
                                      locked, check_positions)
@@ -227,21 +228,22 @@ def train_variants(train_forays:list,  # training foray folders
     return runs
 
 # %% ../nbs/20_reproduce.ipynb #7fe6538f
-def evaluate_one(name:str, map_foray:Foray, query_foray:Foray, out:Path, checkpoint=None, baseline=None,
-                 geometry=None, weights=None, fresh:bool=False, figures:bool=False, progress:bool=True,
-                 cache_dir=None, seq:int|None=None) -> dict:
+@delegates(foray_embeddings, but=['folder', 'map_foray', 'batch_size', 'device'])
+def evaluate_one(name:str, map_foray:Foray, query_foray:Foray, out:Path, # what; the pair; the experiment folder
+                 protocol:Protocol=PAPER_PROTOCOL, # which pairs count and how
+                 fresh:bool=False,                 # a model trained now: its saved embeddings are stale
+                 figures:bool=False, seq:int|None=None, # draw figures; also sequences of `seq` scans
+                 **kwargs) -> dict:                # `foray_embeddings` arguments (checkpoint or baseline, ...)
     "Embed map and query with one model or baseline (reusing saved embeddings unless `fresh`) and score them."
     emb_dir = out/'embeddings'/name
     if fresh and emb_dir.exists(): shutil.rmtree(emb_dir)          # a model trained now: old embeddings are stale
-    kw = dict(checkpoint=checkpoint, baseline=baseline, folder=emb_dir, geometry=geometry, weights=weights,
-              cache_dir=cache_dir, progress=progress)
-    db = foray_embeddings(map_foray, map_foray=map_foray, **kw)
-    q = foray_embeddings(query_foray, map_foray=map_foray, **kw)
-    metric = baseline_metric(baseline) if baseline else None
-    res = evaluate_embeddings(q, db, out/'eval'/name, metric=metric, figures=figures, name=name)
-    res['recall_at_1_by_direction'] = recall_by_direction(q, db, query_foray, map_foray, metric=metric)
-    if seq: res = add_sequence_results(res, q, db, query_foray, map_foray, seq, out/'eval'/name, metric=metric,
-                                       figures=figures)
+    db = foray_embeddings(map_foray, map_foray=map_foray, folder=emb_dir, **kwargs)
+    q = foray_embeddings(query_foray, map_foray=map_foray, folder=emb_dir, **kwargs)
+    metric = baseline_metric(kwargs['baseline']) if kwargs.get('baseline') else None
+    res = evaluate_embeddings(q, db, out/'eval'/name, protocol, metric, figures=figures, name=name)
+    res['recall_at_1_by_direction'] = recall_by_direction(q, db, query_foray, map_foray, protocol, metric)
+    if seq: res = add_sequence_results(res, q, db, query_foray, map_foray, seq, out/'eval'/name, protocol, metric,
+                                       figures)
     return res
 
 # %% ../nbs/20_reproduce.ipynb #4fd2c779
@@ -253,7 +255,8 @@ def direction_masks(query:'Embeddings', db:'Embeddings', # the query's and the m
     return same, ~same
 
 # %% ../nbs/20_reproduce.ipynb #69fc5be1
-def recall_by_direction(query, db, query_foray:Foray, map_foray:Foray, radius:float=25.0, metric=None) -> dict:
+def recall_by_direction(query, db, query_foray:Foray, map_foray:Foray, # the embeddings and forays of a pair
+                        protocol:Protocol=PAPER_PROTOCOL, metric=None) -> dict: # how scored; a non-Euclidean distance
     "Recall@1 of the same-direction and of the reversed queries (NaN for a part with no localisable query)."
     out = {}
     for part, m in zip(('same', 'reversed'), direction_masks(query, db, query_foray, map_foray)):
@@ -262,7 +265,7 @@ def recall_by_direction(query, db, query_foray:Foray, map_foray:Foray, radius:fl
             continue
         with warnings.catch_warnings():
             warnings.simplefilter('ignore')
-            r = recall_at_n(query.emb[m], db.emb, query.xy[m], db.xy, ns=(1,), radius=radius, metric=metric)
+            r = recall_at_n(query.emb[m], db.emb, query.xy[m], db.xy, (1,), protocol, metric=metric)
         out[part], out[f'n_{part}'] = float(r[1]), int(r.n_queries)
     return out
 
@@ -293,7 +296,8 @@ def results_rows(results:dict, # {name: metrics from `evaluate_embeddings`}
 def pct(v:float) -> str: return 'undefined' if not math.isfinite(v) else f"{100 * v:.2f}"
 
 # %% ../nbs/20_reproduce.ipynb #1be97e68
-def results_markdown(rows:list, title:str='') -> str:
+def results_markdown(rows:list, title:str='', # `results_rows`; a heading
+                     protocol:Protocol=PAPER_PROTOCOL) -> str: # what they were scored under (for the note)
     "The results table in Markdown, percentages as the paper prints them (F-scores as fractions)."
     extra = [c for c in DIRECTIONS if c in rows[0]]
     head = '| model | ' + ' | '.join([c for c, *_ in COLUMNS] + extra) + ' |'
@@ -302,12 +306,14 @@ def results_markdown(rows:list, title:str='') -> str:
     for r in rows:
         cells = [fmt(r[c], kind) for c, kind, _ in COLUMNS] + [pct(r[c]) for c in extra]
         lines.append(f"| {r['model']} | " + ' | '.join(cells) + ' |')
-    note = ("\nRecall@N and Recall@P in %, F-scores as fractions; Recall@N at 25 m, the ball search at 25 m (true) / "
-            "50 m (false); Recall@1 also for the queries driven in the map's direction and for those reversed.\n")
+    note = (f"\nRecall@N and Recall@P in %, F-scores as fractions; Recall@N at {protocol.radius:g} m, the ball search "
+            f"at {protocol.pos_radius:g} m (true) / {protocol.neg_radius:g} m (false); Recall@1 also for the queries "
+            "driven in the map's direction and for those reversed.\n")
     return (f"## {title}\n\n" if title else '') + '\n'.join(lines) + '\n' + note
 
 # %% ../nbs/20_reproduce.ipynb #4448f21b
-def write_results(out:Path, rows:list, title:str='') -> list:
+def write_results(out:Path, rows:list, title:str='', # the folder; `results_rows`; a heading
+                  protocol:Protocol=PAPER_PROTOCOL) -> list: # what they were scored under
     "results.csv (fractions) and results.md (percent), written atomically."
     out.mkdir(parents=True, exist_ok=True)
     tmp = out/'.results.csv.tmp'
@@ -316,7 +322,7 @@ def write_results(out:Path, rows:list, title:str='') -> list:
         w.writeheader()
         w.writerows(rows)
     tmp.replace(out/'results.csv')
-    (out/'.results.md.tmp').write_text(results_markdown(rows, title))
+    (out/'.results.md.tmp').write_text(results_markdown(rows, title, protocol))
     (out/'.results.md.tmp').replace(out/'results.md')
     return [out/'results.csv', out/'results.md']
 
@@ -423,17 +429,19 @@ def experiment_data(data, split, out:Path, world:dict|None=None, progress:bool=T
 
 # %% ../nbs/20_reproduce.ipynb #51c32efb
 def evaluate_models(runs:dict, baselines:list, map_foray:Foray, query_foray:Foray, out:Path, profile:str,
-                    weights=None, progress:bool=True, cache_dir=None, seq:int|None=None) -> dict:
+                    protocol:Protocol=PAPER_PROTOCOL, weights=None, progress:bool=True, cache_dir=None,
+                    seq:int|None=None) -> dict:
     "{name: results} of the trained variants (`runs` from `train_variants`) and of the baselines."
     results = {}
     for v, (run, fresh) in runs.items():
         if progress: print(f"== evaluating {v}", flush=True)
-        results[v] = evaluate_one(v, map_foray, query_foray, out, checkpoint=run, fresh=fresh, figures=(v == 'vTR2'),
-                                  progress=progress, cache_dir=cache_dir, seq=seq)
+        results[v] = evaluate_one(v, map_foray, query_foray, out, protocol, fresh, v == 'vTR2', seq, checkpoint=run,
+                                  progress=progress, cache_dir=cache_dir)
     for b in baselines:
         if progress: print(f"== evaluating baseline {b}", flush=True)
-        results[b] = evaluate_one(b, map_foray, query_foray, out, baseline=b, geometry=PROFILES[profile].geometry,
-                                  weights=weights, progress=progress, cache_dir=cache_dir, seq=seq)
+        results[b] = evaluate_one(b, map_foray, query_foray, out, protocol, seq=seq, baseline=b,
+                                  geometry=PROFILES[profile].geometry, weights=weights, progress=progress,
+                                  cache_dir=cache_dir)
     return results
 
 # %% ../nbs/20_reproduce.ipynb #c9d1c7a6
@@ -448,6 +456,7 @@ def reproduce(data:str|Path|None=None,   # a folder of forays (None: the default
               progress:bool=True,        # progress bars and messages
               seq:int|None=None,         # also score sequences of this many scans (`sequence.md`, `sequence.csv`)
               force:bool=False,          # write into a non-empty folder that is no experiment (deleting none of it)
+              protocol:Protocol=PAPER_PROTOCOL, # how every model and baseline is scored
               **overrides,               # training settings (epochs=..., steps=..., any `TrainConfig` field)
              ) -> list:                  # the results rows
     "Train the variants, evaluate them and the baselines on the map/query pair, and write the paper's outputs."
@@ -461,24 +470,25 @@ def reproduce(data:str|Path|None=None,   # a folder of forays (None: the default
     with locked(make_out(out), 'rupr_reproduce'):
         write_manifest(out, m, *OUTPUTS)
         return run_experiment(out, m, data, split, profile, variants, baselines, weights, world, progress, seq, t0,
-                              **overrides)
+                              protocol, **overrides)
 
 # %% ../nbs/20_reproduce.ipynb #1bedaf45
 def run_experiment(out:Path, m:dict, # the checked, locked experiment folder; its manifest
                    data, split, profile:str, variants, baselines:list, weights, world, progress:bool,
-                   seq:int|None, t0:float, **overrides) -> list: # `reproduce`'s arguments; the results rows
+                   seq:int|None, t0:float, protocol:Protocol,
+                   **overrides) -> list: # `reproduce`'s arguments; the results rows
     "`reproduce` in its checked, locked experiment folder `out` with manifest `m`."
     data, s = experiment_data(data, split, out, world, progress, m)
     map_foray, query_foray = Foray(data/s.map), Foray(data/s.query)
     check_positions(map_foray, query_foray)
     overrides.setdefault('cache_dir', str(out/'cache'))
     runs = train_variants([data/n for n in s.train], out, profile, variants, progress, manifest=m, **overrides)
-    results = evaluate_models(runs, baselines, map_foray, query_foray, out, profile, weights, progress,
+    results = evaluate_models(runs, baselines, map_foray, query_foray, out, profile, protocol, weights, progress,
                               overrides['cache_dir'], seq)
     rows = results_rows(results)
     meta = json.loads((data/'world.json').read_text()) if (data/'world.json').is_file() else None
     where = f"synthetic world, seed {meta.get('seed')}" if meta else data.name
-    write_results(out, rows, f"{query_foray.name} against {map_foray.name} ({where}, {profile} profile)")
+    write_results(out, rows, f"{query_foray.name} against {map_foray.name} ({where}, {profile} profile)", protocol)
     if seq: write_sequence_results(out, results)
     table = {v: results[v] for v in variants}
     if table: write_bar_charts(table, out)
