@@ -2,7 +2,7 @@
 embedding learn places. Each configuration trains vTR2 (or the variant it names) with the package's own
 `train.train_variant` on the world's training forays, embeds map and query with `embed.embed_foray`,
 and scores them as `rupr_reproduce` does (`metrics.recall_at_n` at 25 m overall, and
-`reproduce.recall_by_direction` for the queries driving the map's way and reversed), beside the
+`evaluate.recall_by_direction` for the queries driving the map's way and reversed), beside the
 effective rank and mean cosine of the map embeddings (`loss.effective_rank`, `loss.mean_cosine`), the
 health of the trainer's 64 fixed training scans at the end, and the training seconds.
 
@@ -23,7 +23,8 @@ from radar_unsup_pr.train import train_variant, make_config, build_caches, PROFI
 from radar_unsup_pr.embed import embed_foray
 from radar_unsup_pr.metrics import recall_at_n, PAPER_PROTOCOL
 from radar_unsup_pr.loss import effective_rank, mean_cosine
-from radar_unsup_pr.reproduce import read_split, recall_by_direction, evaluate_one
+from radar_unsup_pr.reproduce import read_split, evaluate_one
+from radar_unsup_pr.evaluate import recall_by_direction
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT/'nbs'/'results'

@@ -4,7 +4,7 @@ For a list of cumulative configurations (the old physics, then each world-v2 cha
 switches and parameters of `WorldConfig`, `SensorConfig` and `DriveConfig`), build the world of each seed, render its map and
 query forays only (`plan_world`, then `render_forays` on the last two plans), describe them with the package's
 baselines and score Recall@1 at 25 m over all queries, same-direction ones and reversed ones
-(`reproduce.recall_by_direction`). One row per configuration and seed goes to nbs/results/calibration.csv.
+(`evaluate.recall_by_direction`). One row per configuration and seed goes to nbs/results/calibration.csv.
 
 usage: OMP_NUM_THREADS=1 python bench/bench_calibration.py [--km 0.6] [--seeds 0 1] [--only LABEL ...] [--out CSV]
        [--vary FIELD=VALUE ...]   (a tuple field as FIELD=V1,V2,...)
@@ -19,7 +19,7 @@ from radar_unsup_pr.simulate import plan_world, render_forays
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.baselines import foray_descriptors, baseline_metric
 from radar_unsup_pr.metrics import recall_at_n, PAPER_PROTOCOL
-from radar_unsup_pr.reproduce import recall_by_direction
+from radar_unsup_pr.evaluate import recall_by_direction
 
 BASES = ('fft_radvlad', 'radvlad', 'scan_context', 'raw')
 # world v1: the parameters as they were before world v2 (the previous release's defaults)

@@ -8,24 +8,25 @@ import math, os, re, sys, warnings
 from contextlib import contextmanager
 from pathlib import Path
 import numpy as np
+from fastcore.meta import delegates
 from fastcore.script import Param
 from .core import RadarError, cli, run_command
 from .forays import Foray, check_same_sensor
 from .cache import ImageGeometry
 from .embed import (Embeddings, embed_foray, load_model, save_embeddings, saved_embeddings,
                                   embedding_key, model_digest, file_digest)
-from .metrics import (place_metrics, UndefinedRecallWarning, PRCurve, jsonable, numeric_keys,
+from .metrics import (place_metrics, recall_at_n, UndefinedRecallWarning, PRCurve, jsonable, numeric_keys,
                                     save_metrics, load_metrics, Protocol, PAPER_PROTOCOL, LOOP_CLOSURE_S)
 from .baselines import BASELINES, baseline_metric, check_baseline, fits_on_map, foray_descriptors
 from .figures import match_images, plot_matrices, plot_pr_curves, plot_recall_at_n, save_figure
 from .localise import (sequence_report, sequence_markdown, score_matrix, plot_sequence_matches,
-                                     nearest_places)
+                                     nearest_places, travel_directions)
 
 # %% auto #0
 __all__ = ['percent', 'metric_rows', 'metrics_markdown', 'metrics_title', 'write_figures', 'evaluate_embeddings',
            'embeddings_file', 'foray_embeddings', 'collect_results', 'check_out', 'make_out', 'lock_holder', 'locked',
-           'check_positions', 'baseline_geometry', 'add_sequence_results', 'score_forays', 'evaluation_markdown',
-           'evaluate_forays', 'rupr_evaluate', 'main']
+           'check_positions', 'baseline_geometry', 'direction_masks', 'recall_by_direction', 'add_sequence_results',
+           'score_forays', 'evaluation_markdown', 'evaluate_forays', 'rupr_evaluate', 'main']
 
 # %% ../nbs/19_evaluate.ipynb #00a95099
 def percent(v) -> str:
@@ -219,6 +220,29 @@ def baseline_geometry(checkpoint=None,                # a checkpoint whose geome
     trained = load_model(checkpoint, 'cpu')[1] if checkpoint else None
     return trained or geometry or ImageGeometry()
 
+# %% ../nbs/19_evaluate.ipynb #4fd2c779
+def direction_masks(query:'Embeddings', db:'Embeddings', # the query's and the map's (positions, scan indices)
+                    query_foray:Foray, map_foray:Foray,  # their forays (for headings)
+                   ) -> tuple:                           # (same, reversed) boolean masks over the query's rows
+    "Which queries drive the way the map drove at that place, and which the other way (`localise.travel_directions`)."
+    same = travel_directions(query.xy, query_foray.headings[query.index], db.xy, map_foray.headings[db.index])
+    return same, ~same
+
+# %% ../nbs/19_evaluate.ipynb #69fc5be1
+def recall_by_direction(query, db, query_foray:Foray, map_foray:Foray, # the embeddings and forays of a pair
+                        protocol:Protocol=PAPER_PROTOCOL, metric=None) -> dict: # how scored; a non-Euclidean distance
+    "Recall@1 of the same-direction and of the reversed queries (NaN for a part with no localisable query)."
+    out = {}
+    for part, m in zip(('same', 'reversed'), direction_masks(query, db, query_foray, map_foray)):
+        if not m.any():
+            out[part], out[f'n_{part}'] = float('nan'), 0
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore')
+            r = recall_at_n(query.emb[m], db.emb, query.xy[m], db.xy, (1,), protocol, metric=metric)
+        out[part], out[f'n_{part}'] = float(r[1]), int(r.n_queries)
+    return out
+
 # %% ../nbs/19_evaluate.ipynb #314c721c
 def add_sequence_results(res:dict,                  # from `evaluate_embeddings`
                          query:Embeddings, db:Embeddings, # their embeddings
@@ -265,27 +289,25 @@ def evaluation_markdown(res:dict) -> str: # results of `evaluate_forays`
     return md + '\n' + sequence_markdown(res['sequence'], f'Single scans and sequences of {k}')
 
 # %% ../nbs/19_evaluate.ipynb #06a21192
+@delegates(foray_embeddings, but=['foray', 'map_foray'])
 def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
-                    checkpoint=None, baseline:str|None=None, weights=None, # what is evaluated
-                    embeddings=None,                # folder of saved embeddings (default OUT/embeddings)
                     protocol:Protocol=PAPER_PROTOCOL, # without `exclude_s`, `LOOP_CLOSURE_S` when the query is the map
-                    geometry:ImageGeometry|None=None, # the images of baselines (default: the checkpoint's, or the paper's)
-                    batch_size:int=64, device=None, cache_dir=None, progress:bool=True,
                     seq:int|None=None,              # also sequences of this many scans (`add_sequence_results`)
-                    **kw,                           # `evaluate_embeddings` arguments
-                   ) -> dict:
+                    match_precision:float=0.8,      # precision of the ball-search match matrix (Fig. 2c)
+                    figures:bool=True,              # draw the figures
+                    **kwargs,                       # `foray_embeddings`': checkpoint or baseline, folder (default
+                   ) -> dict:                       # OUT/embeddings), geometry (of baselines), device...
     "What `rupr_evaluate` does; raises `RadarError` on bad input, before anything is created."
     out, mp, qp = check_out(out), Foray(map), Foray(query)
     check_same_sensor(mp, qp)   # map and query from one sensor preset
     check_positions(mp, qp)     # readable, and in one frame
     same = mp.path.resolve() == qp.path.resolve()
     if same and protocol.exclude_s is None: protocol = protocol.but(exclude_s=LOOP_CLOSURE_S)
+    checkpoint, baseline = kwargs.get('checkpoint'), kwargs.get('baseline')
     if baseline is not None: check_baseline(baseline)   # an unknown name fails before any work
     elif checkpoint is not None: model_digest(checkpoint)  # so does a missing checkpoint
-    geometry = None if baseline is None else baseline_geometry(checkpoint, geometry)
-    folder = Path(embeddings) if embeddings else out/'embeddings'
-    ekw = dict(checkpoint=checkpoint, baseline=baseline, folder=folder, geometry=geometry, weights=weights,
-               batch_size=batch_size, device=device, cache_dir=cache_dir, progress=progress)
+    geometry = None if baseline is None else baseline_geometry(checkpoint, kwargs.get('geometry'))
+    ekw = dict(kwargs, folder=Path(kwargs.get('folder') or out/'embeddings'), geometry=geometry)
     name = f'baseline {baseline}' if baseline else Path(checkpoint).name
     new = not out.exists()
     try:
@@ -293,7 +315,8 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
             for f in ('metrics.json', 'metrics.md'): (out/f).unlink(missing_ok=True)  # none left from before
             db = foray_embeddings(mp, map_foray=mp, **ekw)
             q = db if same else foray_embeddings(qp, map_foray=mp, **ekw)
-            return score_forays(q, db, qp, mp, out, protocol, baseline, name, seq, **kw)
+            return score_forays(q, db, qp, mp, out, protocol, baseline, name, seq, match_precision=match_precision,
+                                figures=figures)
     finally:
         if new and out.is_dir() and not any(out.iterdir()): out.rmdir()    # nothing that looks like a result
 
@@ -330,9 +353,9 @@ def rupr_evaluate(map:Param('the map (database) foray folder', str, required=Tru
             given = {k: v for k, v in dict(cart_width=cart_width, cart_resolution=cart_resolution).items()
                      if v is not None}
             geometry = ImageGeometry(**given) if given else None
-            res = evaluate_forays(map, query, out, checkpoint, baseline, weights, embeddings, protocol, geometry,
-                                  batch_size, device, cache_dir, not quiet, seq, match_precision=match_precision,
-                                  figures=figures)
+            res = evaluate_forays(map, query, out, protocol, seq, match_precision, figures, checkpoint=checkpoint,
+                                  baseline=baseline, weights=weights, folder=embeddings, geometry=geometry,
+                                  batch_size=batch_size, device=device, cache_dir=cache_dir, progress=not quiet)
         except RadarError as e:
             print(f"rupr_evaluate: error: {e}", file=sys.stderr)
             sys.exit(2)

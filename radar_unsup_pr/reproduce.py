@@ -15,13 +15,13 @@ from .forays import Foray, foray_layout
 from .embed import foray_fingerprint
 from .sampling import VARIANTS
 from .train import train_variant, PROFILES
-from .metrics import recall_at_n, Protocol, PAPER_PROTOCOL
+from .metrics import Protocol, PAPER_PROTOCOL
 from .baselines import baseline_metric, check_baseline, default_baselines
 from .evaluate import (foray_embeddings, evaluate_embeddings, add_sequence_results, check_out, make_out,
-                                     locked, check_positions)
-from .localise import sequence_markdown, travel_directions, sequence_report
+                                     locked, check_positions, recall_by_direction)
+from .localise import sequence_markdown
 from .figures import write_bar_charts
-from .simulate import DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH, world_settings
+from .simulate import DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH, world_settings, simulate_world
 from .world import WorldConfig
 from .fmcw import SensorConfig
 from .drive import DriveConfig
@@ -30,10 +30,9 @@ from .drive import DriveConfig
 __all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'PAPER', 'PAPER_F_SCORES', 'COMPARED', 'Split', 'check_split',
            'read_split', 'read_manifest', 'write_manifest', 'check_experiment_out', 'world_folder', 'default_settings',
            'world_is_there', 'world_leftovers', 'default_world', 'training_key', 'stale_run', 'train_variants',
-           'evaluate_one', 'direction_masks', 'recall_by_direction', 'result_row', 'results_rows', 'pct',
-           'results_markdown', 'write_results', 'read_results', 'sequence_row', 'write_sequence_results',
-           'comparison_markdown', 'paper_claims', 'check_experiment', 'experiment_data', 'evaluate_models', 'reproduce',
-           'run_experiment', 'rupr_reproduce', 'main']
+           'evaluate_one', 'result_row', 'results_rows', 'pct', 'results_markdown', 'write_results', 'read_results',
+           'sequence_row', 'write_sequence_results', 'comparison_markdown', 'paper_claims', 'check_experiment',
+           'experiment_data', 'evaluate_models', 'reproduce', 'run_experiment', 'rupr_reproduce', 'main']
 
 # %% ../nbs/20_reproduce.ipynb #9fe10dde
 @dataclass
@@ -169,9 +168,6 @@ def default_world(folder:str|Path,     # where the world lives (created)
                   **sensor,            # `SensorConfig` overrides (e.g. bins=...) for small test worlds
                  ) -> Path:            # the world's folder, with its split.json
     "The default synthetic world in `folder`: reused when complete, else generated (never over others' files)."
-    from radar_unsup_pr.simulate import simulate_world
-    from radar_unsup_pr.fmcw import SensorConfig
-    from radar_unsup_pr.world import WorldConfig
     folder = Path(folder)
     if world_is_there(folder, forays, km, seed, train_length, **sensor): return folder
     left = world_leftovers(folder, owned)
@@ -245,29 +241,6 @@ def evaluate_one(name:str, map_foray:Foray, query_foray:Foray, out:Path, # what;
     if seq: res = add_sequence_results(res, q, db, query_foray, map_foray, seq, out/'eval'/name, protocol, metric,
                                        figures)
     return res
-
-# %% ../nbs/20_reproduce.ipynb #4fd2c779
-def direction_masks(query:'Embeddings', db:'Embeddings', # the query's and the map's (positions, scan indices)
-                    query_foray:Foray, map_foray:Foray,  # their forays (for headings)
-                   ) -> tuple:                           # (same, reversed) boolean masks over the query's rows
-    "Which queries drive the way the map drove at that place, and which the other way (`localise.travel_directions`)."
-    same = travel_directions(query.xy, query_foray.headings[query.index], db.xy, map_foray.headings[db.index])
-    return same, ~same
-
-# %% ../nbs/20_reproduce.ipynb #69fc5be1
-def recall_by_direction(query, db, query_foray:Foray, map_foray:Foray, # the embeddings and forays of a pair
-                        protocol:Protocol=PAPER_PROTOCOL, metric=None) -> dict: # how scored; a non-Euclidean distance
-    "Recall@1 of the same-direction and of the reversed queries (NaN for a part with no localisable query)."
-    out = {}
-    for part, m in zip(('same', 'reversed'), direction_masks(query, db, query_foray, map_foray)):
-        if not m.any():
-            out[part], out[f'n_{part}'] = float('nan'), 0
-            continue
-        with warnings.catch_warnings():
-            warnings.simplefilter('ignore')
-            r = recall_at_n(query.emb[m], db.emb, query.xy[m], db.xy, (1,), protocol, metric=metric)
-        out[part], out[f'n_{part}'] = float(r[1]), int(r.n_queries)
-    return out
 
 # %% ../nbs/20_reproduce.ipynb #984cb320
 COLUMNS = (('Recall@1', 'recall_at_n', 1), ('Recall@2', 'recall_at_n', 2), ('Recall@3', 'recall_at_n', 3),
