@@ -295,7 +295,7 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
                     seq:int|None=None,              # also sequences of this many scans (`add_sequence_results`)
                     match_precision:float=0.8,      # precision of the ball-search match matrix (Fig. 2c)
                     figures:bool=True,              # draw the figures
-                    **kwargs,                       # `foray_embeddings`': checkpoint or baseline, folder (default
+                    **kwargs,                       # `foray_embeddings`: checkpoint or baseline, folder (default
                    ) -> dict:                       # OUT/embeddings), geometry (of baselines), device...
     "What `rupr_evaluate` does; raises `RadarError` on bad input, before anything is created."
     out, mp, qp = check_out(out), Foray(map), Foray(query)
