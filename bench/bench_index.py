@@ -22,6 +22,10 @@ machine's), streets data, 20,000 batched queries, 2 FAISS threads:
       1000000    ivf   yes    495.8      522       1773          -    1.0000  {nlist 4096, breadth 4}    load 16
       1000000   hnsw          303.0      784        408          -    0.9925  {M 32, efC 64, breadth 1024} load 9
 
+Again later, IVF alone (`--sizes 250000 --kinds ivf`), load average 11.5-13.3:
+
+       250000    ivf   yes    104.2      524       6694      55262    1.0000  {nlist 2048, breadth 4}
+
 ('-': that run predates the CPU-time column.) At 250,000 places IVF meets the 0.99 agreement target
 (1.0000) and the 10,000 q/s target by CPU time (41,000 q/s on 2 cores' worth of CPU), not by wall time on
 this loaded machine (8,200 q/s).

@@ -20,7 +20,7 @@ from .metrics import (place_metrics, recall_at_n, UndefinedRecallWarning, PRCurv
 from .baselines import BASELINES, baseline_metric, check_baseline, fits_on_map, foray_descriptors
 from .figures import match_images, plot_matrices, plot_pr_curves, plot_recall_at_n, save_figure
 from .localise import (sequence_report, sequence_markdown, score_matrix, plot_sequence_matches,
-                                     nearest_places, travel_directions)
+                                     nearest_places, travel_directions, travelled)
 
 # %% auto #0
 __all__ = ['percent', 'metric_rows', 'metrics_markdown', 'metrics_title', 'write_figures', 'evaluate_embeddings',
@@ -253,9 +253,11 @@ def add_sequence_results(res:dict,                  # from `evaluate_embeddings`
                          metric=None,               # a non-Euclidean distance (Scan Context)
                          figures:bool=True,         # also sequence_matches.png / .pdf
                         ) -> dict:                  # `res` with the sequence results under 'sequence'
-    "Sequence matching of `seq_len` scans beside single scans, per direction, added to an evaluation's results."
+    "Sequences of `seq_len` scans (and in metres, given both forays' odometry) beside single scans, per direction."
+    try: dist = dict(q_dist=travelled(query_foray)[query.index], m_dist=travelled(map_foray)[db.index])
+    except RadarError: dist = {}                    # no odometry: sequences of scans only
     rep = sequence_report(query, db, seq_len, query_foray.headings[query.index], map_foray.headings[db.index],
-                          protocol, metric)
+                          protocol, metric, **dist)
     res['sequence'] = jsonable(rep)
     if out is None: return res
     out = Path(out)

@@ -6,7 +6,7 @@
 from __future__ import annotations
 from dataclasses import asdict, fields
 from pathlib import Path
-import json, sys, warnings, zipfile
+import hashlib, json, sys, warnings, zipfile
 import numpy as np
 import torch
 from fastcore.basics import patch
@@ -18,7 +18,9 @@ from .train import make_config, save_atomic, config_encoder
 
 # %% auto #0
 __all__ = ['META_KEY', 'random_run', 'export_metadata', 'example_images', 'export_onnx', 'export_torchscript', 'export_format',
-           'read_export_metadata', 'ExportedEncoder', 'embed_exported', 'export_run', 'rupr_export', 'main']
+           'read_export_metadata', 'ExportedEncoder', 'embed_exported', 'calibration_images', 'calibration_reader',
+           'quantize_onnx', 'export_int8', 'embedding_cosines', 'is_exported', 'ExportedModule', 'export_run',
+           'rupr_export', 'main']
 
 # %% ../nbs/13a_export.ipynb #7fdedeab
 def random_run(out:str|Path,        # the run folder to create
@@ -168,6 +170,104 @@ def embed_exported(encoder:ExportedEncoder|str|Path, # an exported file, or one 
     g = enc.geometry
     return enc(g.projector()(np.stack([g.resample(s) for s in scans]))[:, None])
 
+# %% ../nbs/13a_export.ipynb #65d461f7
+def calibration_images(foray,                # a `Foray` (or anything indexable by scan, with a length)
+                       geometry:ImageGeometry, # the encoder's images
+                       n:int=32,             # how many scans, evenly spaced over the foray
+                      ) -> np.ndarray:       # (n, 1, W, W) float32
+    "The network images of `n` scans spread evenly over a foray, for calibration."
+    if len(foray) == 0: raise RadarError(f"{getattr(foray, 'path', 'calibration')}: no scans to calibrate on")
+    idx = np.unique(np.linspace(0, len(foray) - 1, min(int(n), len(foray))).round().astype(int))
+    return geometry.projector()(np.stack([geometry.resample(foray[int(i)]) for i in idx]))[:, None]
+
+# %% ../nbs/13a_export.ipynb #f867c370
+def calibration_reader(images:np.ndarray): # (n, 1, W, W) float32 images
+    "An ONNX Runtime `CalibrationDataReader` that feeds the images one at a time."
+    from onnxruntime.quantization import CalibrationDataReader
+    class Images(CalibrationDataReader):
+        def __init__(self): self.it = iter([{'images': x[None]} for x in np.asarray(images, np.float32)])
+        def get_next(self): return next(self.it, None)
+    return Images()
+
+# %% ../nbs/13a_export.ipynb #a1bd0f16
+def quantize_onnx(src:str|Path,      # a float32 ONNX encoder (`export_onnx`)
+                  out:str|Path,      # the int8 file to write
+                  images:np.ndarray, # (n, 1, W, W) calibration images
+                  meta:dict,         # the metadata to store (`export_metadata`, with the quantization's)
+                 ) -> Path:
+    "An int8 copy of an ONNX encoder: per-channel int8 weights, uint8 activations calibrated on `images`."
+    import logging, tempfile, onnx
+    from onnxruntime.quantization import quantize_static, QuantType, QuantFormat, CalibrationMethod
+    from onnxruntime.quantization.shape_inference import quant_pre_process
+    logging.disable(logging.WARNING)                 # its advice goes to the root logger
+    try:
+        with tempfile.TemporaryDirectory() as d:
+            quant_pre_process(str(src), f'{d}/pre.onnx')
+            quantize_static(f'{d}/pre.onnx', str(out), calibration_reader(images), quant_format=QuantFormat.QOperator,
+                            per_channel=True, reduce_range=True, activation_type=QuantType.QUInt8,
+                            weight_type=QuantType.QInt8, op_types_to_quantize=['Conv'],
+                            calibrate_method=CalibrationMethod.MinMax)
+    finally: logging.disable(logging.NOTSET)
+    m = onnx.load(str(out))
+    onnx.helper.set_model_props(m, {META_KEY: json.dumps(meta)})
+    onnx.save(m, str(out))
+    return Path(out)
+
+# %% ../nbs/13a_export.ipynb #852f267a
+def export_int8(run:str|Path,          # a run folder or checkpoint (from `rupr_train`)
+                out:str|Path,          # the .onnx file to write
+                calibration,           # a foray folder (or a `Foray`) whose scans calibrate the activations
+                scans:int=32,          # calibration scans, spread over the foray
+                min_cosine:float=0.9,  # the lowest cosine to PyTorch's embedding accepted on those scans (a sanity check)
+               ) -> Path:
+    "Export a trained encoder as an int8 ONNX file calibrated on a foray's scans, checked against PyTorch."
+    import tempfile
+    from radar_unsup_pr.forays import Foray
+    foray = calibration if hasattr(calibration, 'timestamps') else Foray(calibration)
+    model, geometry = load_encoder(run, 'cpu')
+    images = calibration_images(foray, geometry, scans)
+    meta = dict(export_metadata(geometry, model.dim, str(run)), precision='int8',
+                calibration=dict(foray=str(foray.path), scans=len(images), method='minmax, per-channel weights'))
+    with tempfile.TemporaryDirectory() as d:
+        quantize_onnx(export_onnx(model, f'{d}/float.onnx', meta), out, images, meta)
+    with torch.no_grad(): ref = model(torch.from_numpy(images)).numpy()
+    cos = embedding_cosines(ExportedEncoder(out)(images), ref)
+    if not cos.min() >= min_cosine:
+        raise RadarError(f"{out}: the int8 encoder's embeddings of {foray.path}'s scans are within cosine "
+                         f"{cos.min():.4f} of PyTorch's, below {min_cosine}")
+    return Path(out)
+
+# %% ../nbs/13a_export.ipynb #33d8d446
+def embedding_cosines(a:np.ndarray, b:np.ndarray) -> np.ndarray: # (n,) cosine of each row of a to b's
+    "The cosine similarity of matching rows of two embedding arrays."
+    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+    return (a * b).sum(1) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
+
+# %% ../nbs/13a_export.ipynb #0674f7b7
+def is_exported(path:str|Path) -> bool:
+    "Whether `path` is a file that `rupr_export` wrote (ONNX, or TorchScript with the metadata)."
+    path = Path(path)
+    if not path.is_file(): return False
+    if zipfile.is_zipfile(path):
+        with zipfile.ZipFile(path) as z: return any(n.endswith(f'extra/{META_KEY}.json') for n in z.namelist())
+    try: return bool(_metadata_text(path))
+    except Exception: return False
+
+# %% ../nbs/13a_export.ipynb #848afdc0
+class ExportedModule(torch.nn.Module):
+    "An exported encoder as an inference-only `torch.nn.Module` on the CPU (float32 or int8 alike)."
+    def __init__(self, path:str|Path, # a file from `rupr_export`
+                 threads:int=1,       # the runtime's CPU threads
+                ):
+        super().__init__()
+        self.encoder = ExportedEncoder(path, threads)
+        self.geometry, self.dim = self.encoder.geometry, int(self.encoder.meta['dim'])
+        self.init_kwargs = dict(file=hashlib.sha256(Path(path).read_bytes()).hexdigest())  # its embeddings' key
+        self.anchor = torch.nn.Parameter(torch.zeros(0), requires_grad=False)   # where it runs: the CPU
+
+    def forward(self, x:torch.Tensor) -> torch.Tensor: # (n, 1, W, W) -> (n, dim)
+        return torch.from_numpy(self.encoder(x.detach().float().cpu().numpy()))
+
 # %% ../nbs/13a_export.ipynb #c960acf7
 def export_run(run:str|Path,         # a run folder or checkpoint (from `rupr_train`)
                out:str|Path,         # the file to write
@@ -191,17 +291,22 @@ def export_run(run:str|Path,         # a run folder or checkpoint (from `rupr_tr
 def rupr_export(run:str,           # the run folder or checkpoint file to export (from rupr_train)
                 format:str='onnx', # 'onnx' or 'torchscript'
                 out:str=None,      # the file to write
+                int8:bool=False,   # quantize to int8 (ONNX only): int8 weights per channel, uint8 activations
+                calibration:str=None, # --int8: the foray folder whose scans calibrate the activations
+                calibration_scans:int=32, # --int8: how many of its scans, spread over it
                ):
-    "Export a trained encoder to ONNX or TorchScript, with its image geometry in the file's metadata."
+    "Export a trained encoder to ONNX or TorchScript (float32, or int8 ONNX), its image geometry in the file."
     try:
         if out is None: raise RadarError("--out FILE is required")
-        p = export_run(run, out, format)
+        if int8 and (format != 'onnx' or calibration is None):
+            raise RadarError("--int8 needs --format onnx and --calibration FORAY (the scans to calibrate on)")
+        p = export_int8(run, out, calibration, calibration_scans) if int8 else export_run(run, out, format)
     except RadarError as e:
         print(f"rupr_export: error: {e}", file=sys.stderr)
         sys.exit(2)
     m = read_export_metadata(p)
-    print(f"wrote {p} ({format}): (n, 1, {m['cart_width']}, {m['cart_width']}) images at "
-          f"{m['cart_resolution']} m/px -> (n, {m['dim']}) embeddings")
+    print(f"wrote {p} ({format}{', int8' if int8 else ''}): (n, 1, {m['cart_width']}, {m['cart_width']}) images "
+          f"at {m['cart_resolution']} m/px -> (n, {m['dim']}) embeddings")
 
 # %% ../nbs/13a_export.ipynb #17b878d8
 def main(argv:list|None=None): # the arguments (default: the command line's)

@@ -15,17 +15,21 @@ from fastcore.basics import patch
 from tqdm.auto import tqdm
 from .core import RadarError, cli, run_command
 from .radar import RadarScan
-from .forays import Foray
+from .forays import Foray, POSE_SOURCES
 from .cache import ImageGeometry
 from .embed import Embeddings, load_model, scan_images
 from .metrics import embedding_distances, l2_normalise, place_metrics, Protocol, PAPER_PROTOCOL, LOOP_CLOSURE_S
 from .database import PlaceDatabase
+from .index import index_kind, build_index
+from .bags import bag_sensor, read_bag
 
 # %% auto #0
-__all__ = ['SPEEDS', 'TRACK_COLUMNS', 'path_offsets', 'sequence_scores', 'best_path', 'score_matrix', 'toy_traverse',
-           'plot_sequence_matches', 'travel_directions', 'nearest_places', 'place_summary', 'sequence_report',
-           'sequence_markdown', 'Fix', 'check_input', 'Localiser', 'localise_foray', 'write_track', 'plot_track',
-           'open_map', 'localise', 'rupr_localise', 'main']
+__all__ = ['SPEEDS', 'METRE_SCALES', 'TRACK_COLUMNS', 'path_offsets', 'sequence_scores', 'best_path', 'score_matrix',
+           'toy_traverse', 'plot_sequence_matches', 'path_length', 'travelled', 'metre_rows', 'along_map',
+           'metre_sequence_scores', 'map_step', 'metre_score_matrix', 'travel_directions', 'nearest_places',
+           'place_summary', 'sequence_report', 'sequence_markdown', 'Fix', 'check_input', 'single_scan_index',
+           'Localiser', 'localise_foray', 'write_track', 'plot_track', 'localise_bag', 'open_map', 'localise',
+           'print_fix', 'rupr_localise', 'main']
 
 # %% ../nbs/16a_localise.ipynb #840fe7c4
 SPEEDS = tuple(float(v) for v in np.round(2 ** np.linspace(-1, 1, 9), 4))  # map places per query scan
@@ -157,6 +161,103 @@ def plot_sequence_matches(D:np.ndarray,  # (n, m) distances
     ax.legend(loc='lower right', fontsize=8)
     return fig
 
+# %% ../nbs/16a_localise.ipynb #7bd2d1f3
+METRE_SCALES = (0.9, 1.0, 1.1)   # odometry scale errors searched: map metres per metre of the query's odometry
+
+# %% ../nbs/16a_localise.ipynb #c3c222de
+def path_length(xy:np.ndarray, # (n, 2) positions along a track, metres
+               ) -> np.ndarray: # (n,) float64 metres travelled from the first
+    "The distance travelled along a track at each of its points."
+    xy = np.asarray(xy, np.float64).reshape(-1, 2)
+    return np.r_[0.0, np.cumsum(np.hypot(*np.diff(xy, axis=0).T))][:len(xy)]
+
+# %% ../nbs/16a_localise.ipynb #3c94424e
+def travelled(foray:Foray) -> np.ndarray: # (n,) float64 metres at each scan
+    "How far a foray has travelled at each scan, by its own radar odometry (never its ground truth)."
+    name, read = POSE_SOURCES['odometry']
+    f = foray.path/name
+    if not f.is_file():
+        raise RadarError(f"{foray.path}: no {name}: sequences in metres need the foray's own odometry")
+    return path_length(read(f).at(foray.timestamps, where=f"{foray.listing}").xy)
+
+# %% ../nbs/16a_localise.ipynb #0d02b60c
+def metre_rows(q_dist:np.ndarray, # (R,) metres the query has travelled at each row (non-decreasing)
+               i:int,             # the row the window ends at
+               seq_len:int,       # K: scans in the window
+               gap:float,         # metres each scan is at least behind the one after it
+              ) -> np.ndarray:    # (L,) rows, newest first, L <= K (fewer at the start)
+    "The rows of a window of `seq_len` scans ending at row `i`, each `gap` metres behind the next (stops once)."
+    rows = [int(i)]
+    for _ in range(seq_len - 1):
+        r = int(np.searchsorted(q_dist[:rows[-1] + 1], q_dist[rows[-1]] - gap, 'right')) - 1
+        if r < 0: break
+        rows.append(r)
+    return np.array(rows)
+
+# %% ../nbs/16a_localise.ipynb #4f55cd59
+def along_map(m_dist:np.ndarray, # (m,) metres along the map at each place (non-decreasing)
+              d:np.ndarray,      # (L,) metres back from the end place (the map's way; ahead for v < 0)
+              v:np.ndarray,      # (P,) signed scales: map metres per query metre, negative driving backwards
+              tol:float,         # metres past either end of the map still matched to its last place
+             ) -> np.ndarray:    # (P, L, m) int64 map places, -1 off the map
+    "The map place nearest `v * d` metres back along the map from every end place."
+    target = m_dist[None, None] - v[:, None, None] * d[None, :, None]
+    hi = np.searchsorted(m_dist, target).clip(1, len(m_dist) - 1)
+    cols = np.where(np.abs(m_dist[hi] - target) < np.abs(target - m_dist[hi - 1]), hi, hi - 1)
+    cols[:, d == 0] = np.arange(len(m_dist))
+    return np.where((target < m_dist[0] - tol) | (target > m_dist[-1] + tol), -1, cols)
+
+# %% ../nbs/16a_localise.ipynb #fdabe695
+def metre_sequence_scores(D:np.ndarray,      # (R, m) distances: query scans (time order) x map places
+                          q_dist:np.ndarray, # (R,) metres the query has travelled at each row
+                          m_dist:np.ndarray, # (m,) metres along the map at each place
+                          seq_len:int,       # K: scans per window
+                          gap:float,         # metres between the window's scans, at least
+                          scales=METRE_SCALES, reverse:bool=True,
+                          history:int=0,     # leading rows of D that are history only
+                         ) -> np.ndarray:    # (R - history, m) float32; inf: no path inside the map
+    "The best distance-aligned path's mean distance for every (query scan, map place)."
+    D, q_dist, m_dist = _check_matrix(D, 1), np.asarray(q_dist, np.float64), np.asarray(m_dist, np.float64)
+    v = np.array([s * c for s in ((1.0, -1.0) if reverse else (1.0,)) for c in scales])
+    out = np.empty((len(D) - history, D.shape[1]), np.float32)
+    for i in range(history, len(D)):
+        r = metre_rows(q_dist, i, seq_len, gap)
+        cols = along_map(m_dist, q_dist[i] - q_dist[r], v, gap)
+        s = D[r[None, :, None], np.maximum(cols, 0)].mean(1)
+        s[(cols < 0).any(1)] = np.inf
+        out[i - history] = s.min(0)
+    return out
+
+# %% ../nbs/16a_localise.ipynb #0de92e92
+def map_step(m_dist:np.ndarray, # (m,) metres along the map
+            ) -> float:         # metres per map place
+    "The map's mean spacing: its length over its places (stops included)."
+    if len(m_dist) < 2 or not m_dist[-1] > m_dist[0]:
+        raise RadarError(f"sequences in metres: the map of {len(m_dist)} places does not move")
+    return float((m_dist[-1] - m_dist[0]) / (len(m_dist) - 1))
+
+# %% ../nbs/16a_localise.ipynb #aeba878b
+def metre_score_matrix(q:np.ndarray, db:np.ndarray, # (n, d) query (time order) and (m, d) map embeddings
+                       q_dist:np.ndarray, m_dist:np.ndarray, # (n,) and (m,) metres travelled (non-decreasing)
+                       seq_len:int,                  # K scans per window
+                       gap:float|None=None,          # metres between its scans (default: half `map_step`)
+                       scales=METRE_SCALES, reverse:bool=True,
+                       metric=None, block:int=2048,  # as `score_matrix`
+                      ) -> np.ndarray:               # (n, m) float32 sequence scores
+    "Sequence scores of a query foray against a map, aligned by distance travelled."
+    q_dist, m_dist = np.asarray(q_dist, np.float64), np.asarray(m_dist, np.float64)
+    for name, d, e in (('query', q_dist, q), ('map', m_dist, db)):
+        if d.shape != (len(e),) or not (np.diff(d) >= 0).all():
+            raise RadarError(f"sequences in metres: the {name}'s distances must be (n,) non-decreasing, one a scan")
+    gap, dist = gap or map_step(m_dist) / 2, metric or embedding_distances
+    out = np.empty((len(q), len(db)), np.float32)
+    for a in range(0, len(q), block):
+        r = metre_rows(q_dist, a, seq_len, gap)
+        lo = int(r[-1]) if len(r) == seq_len else 0         # every window of the block reaches back no further
+        out[a:a + block] = metre_sequence_scores(dist(q[lo:a + block], db), q_dist[lo:a + block], m_dist, seq_len,
+                                                 gap, scales, reverse, a - lo)
+    return out
+
 # %% ../nbs/16a_localise.ipynb #69dda21f
 def travel_directions(q_xy:np.ndarray, q_yaw:np.ndarray, # (n, 2) metres and (n,) radians of the query scans
                       m_xy:np.ndarray, m_yaw:np.ndarray, # the map's
@@ -207,40 +308,47 @@ def sequence_report(query:Embeddings, db:Embeddings, # the query's and the map's
                     m_yaw:np.ndarray|None=None, # the map's
                     protocol:Protocol=PAPER_PROTOCOL, # which pairs count and how (its `exclude_s`: loop closure)
                     metric=None, speeds=SPEEDS,       # a non-Euclidean distance; the speeds sequences try
-                   ) -> dict:                        # {'seq_len', 'speeds', 'single': {...}, 'sequence': {...}}
+                    q_dist:np.ndarray|None=None, # metres the query has travelled (`travelled`): also in metres
+                    m_dist:np.ndarray|None=None, # the map's
+                   ) -> dict:                        # {'seq_len', 'speeds', 'single', 'sequence'[, 'metres']}
     "Recall@1, Recall@P and F1 of single scans and of sequences of `seq_len`, for all queries and per direction."
     S = score_matrix(query.emb, db.emb, seq_len, speeds, metric=metric)
+    Sm = None if q_dist is None else metre_score_matrix(query.emb, db.emb, q_dist, m_dist, seq_len, metric=metric)
     rows = np.arange(len(query), dtype=np.float64)[:, None]
     parts = {'all': np.ones(len(query), bool)}
     if q_yaw is not None and m_yaw is not None:
         same = travel_directions(query.xy, q_yaw, db.xy, m_yaw, query.timestamps, db.timestamps,
                                  protocol.exclude_s)
         parts.update(same=same, reversed=~same)
-    rep = dict(seq_len=int(seq_len), speeds=list(speeds), single={}, sequence={})
+    rep = dict(seq_len=int(seq_len), speeds=list(speeds), single={}, sequence={}, **({} if Sm is None else
+               dict(metres={}, gap_m=map_step(np.asarray(m_dist, np.float64)) / 2, scales=list(METRE_SCALES))))
     for name, m in parts.items():
         t = dict(query_t=query.timestamps[m], db_t=db.timestamps)
         rep['single'][name] = place_summary(query.emb[m], db.emb, query.xy[m], db.xy, protocol, metric=metric, **t)
         rep['sequence'][name] = place_summary(rows[m], np.zeros((len(db), 1)), query.xy[m], db.xy, protocol,
                                               metric=_lookup(S), **t)
+        if Sm is not None: rep['metres'][name] = place_summary(rows[m], np.zeros((len(db), 1)), query.xy[m], db.xy,
+                                                               protocol, metric=_lookup(Sm), **t)
     return rep
 
 # %% ../nbs/16a_localise.ipynb #093574bc
 def sequence_markdown(rep:dict,      # from `sequence_report` (or its JSON)
                       title:str='',  # a heading
                      ) -> str:
-    "Single scans beside sequences, per direction, as a Markdown table (recalls in %, F1 as a fraction)."
+    "Single scans beside sequences (of scans, and in metres where given), per direction, as a Markdown table."
     parts, K = list(rep['single']), rep['seq_len']
+    kinds = [('single', 'single'), ('sequence', f'seq {K}')] + ([('metres', f'seq {K} m')] if 'metres' in rep else [])
     pct = lambda v: 'undefined' if v is None or not math.isfinite(v) else f'{100 * v:.2f}'
     rap = lambda d, p: d['recall_at_precision'].get(p, d['recall_at_precision'].get(str(p)))
-    head = '| metric | ' + ' | '.join(f'{p} single | {p} seq {K}' for p in parts) + ' |'
-    lines = [head, '|---|' + '---|' * (2 * len(parts))]
+    head = '| metric | ' + ' | '.join(f'{p} {label}' for p in parts for _, label in kinds) + ' |'
+    lines = [head, '|---|' + '---|' * (len(kinds) * len(parts))]
     rows = [('Recall@1 (%)', lambda d: pct(d['recall_at_1']))]
     rows += [(f'Recall@P{round(100 * p)} (%)', lambda d, p=p: pct(rap(d, p))) for p in (0.95, 0.98, 0.99)]
     frac = lambda v: 'undefined' if v is None or not math.isfinite(v) else f'{v:.2f}'
     rows += [('F1', lambda d: frac(d['f1'])),
              ('queries', lambda d: str(d['n_queries']))]
     for name, f in rows:
-        cells = [f"{f(rep['single'][p])} | {f(rep['sequence'][p])}" for p in parts]
+        cells = [f(rep[kind][p]) for p in parts for kind, _ in kinds]
         lines.append(f'| {name} | ' + ' | '.join(cells) + ' |')
     return (f'## {title}\n\n' if title else '') + '\n'.join(lines) + '\n'
 
@@ -272,6 +380,14 @@ def check_input(x,            # a `RadarScan`, or a (W, W), (1, W, W) or (1, 1, 
     if len(shape) not in (2, 3, 4) or shape[-2:] != (W, W) or int(np.prod(shape[:-2])) != 1:
         raise RadarError(f"{where}: an image of shape {shape}; the encoder expects one {W} x {W} px image")
 
+# %% ../nbs/16a_localise.ipynb #25b73ec9
+def single_scan_index(database:PlaceDatabase, # the map
+                      seq_len:int,            # K
+                     ):                       # an `index.PlaceIndex`, or None: exact distances
+    "The approximate index a single-scan localiser searches on a map of 'auto'-approximate size."
+    if seq_len != 1 or index_kind(len(database)) == 'exact': return None
+    return database.place_index if database.approximate else build_index(database.emb, 'ivf')
+
 # %% ../nbs/16a_localise.ipynb #470317fa
 class Localiser:
     "Online place recognition: one `Fix` per incoming scan, from sequences of the last `seq_len` scans."
@@ -296,6 +412,7 @@ class Localiser:
         self.map_sq = (self.map64 * self.map64).sum(1)                # |d|^2 once, not per scan
         self.map_t = database.timestamps
         self.rows, self.n, self.timing, self.bf16 = deque(maxlen=self.seq_len), 0, {}, bf16
+        self.place_index = single_scan_index(database, self.seq_len)   # None below 'auto''s approximate size
 
 # %% ../nbs/16a_localise.ipynb #e3497615
 def _encoder(encoder, geometry):   # (model in eval mode on the CPU, its image geometry)
@@ -351,8 +468,9 @@ def update(self:Localiser,
     "Localise one scan: the map place where the best sequence of the last `seq_len` scans ends."
     t = int(timestamp if timestamp is not None else (x.time if isinstance(x, RadarScan) else self.n))
     where, clock = f"scan at t={t}", time.perf_counter()
-    stages = [('image', lambda _: self.image(x, where)), ('embedding', lambda img: self.embed(img, where)),
-              ('search', self.distances), ('sequence', self.sequence)]
+    stages = [('image', lambda _: self.image(x, where)), ('embedding', lambda img: self.embed(img, where))]
+    if getattr(self, 'place_index', None) is not None: stages.append(('search', self.nearest))
+    else: stages += [('search', self.distances), ('sequence', self.sequence)]
     v = None
     for name, f in stages:
         v = f(v)
@@ -361,6 +479,15 @@ def update(self:Localiser,
     j = int(np.argmin(v))
     if not np.isfinite(v[j]): return Fix(-1, np.full(2, np.nan), t, math.inf)
     return Fix(j, self.xy[j].copy(), t, float(v[j]))
+
+# %% ../nbs/16a_localise.ipynb #19ebef47
+@patch
+def nearest(self:Localiser, e:np.ndarray) -> np.ndarray: # (m,) float32: inf but at the place found
+    "The approximate index's nearest place to the new scan's embedding, as a row of distances."
+    i, d = self.place_index.search((e / np.linalg.norm(e))[None].astype(np.float32), 1)
+    row = np.full(len(self.xy), np.inf, np.float32)
+    if i[0, 0] >= 0: row[i[0, 0]] = d[0, 0]
+    return row
 
 # %% ../nbs/16a_localise.ipynb #444865ed
 @patch(cls_method=True)
@@ -490,6 +617,21 @@ def plot_track(map_xy:np.ndarray, # (m, 2) the map's positions
     ax.legend(loc='best', fontsize=8)
     return fig
 
+# %% ../nbs/16a_localise.ipynb #d4b4dd95
+def localise_bag(loc:Localiser,               # a localiser (with a map, or from `Localiser.loop_closure`)
+                 path:str|Path,               # a ROS 1 .bag or a ROS 2 bag folder
+                 topic:str='/Navtech/Polar',  # the radar's `sensor_msgs/Image` topic
+                 sensor:str|None=None,        # its preset (default: `bags.bag_sensor` infers it)
+                 threshold:float|None=None,   # loop closure: scores at or below are closures
+                ):                            # yields one row per scan (`TRACK_COLUMNS`), as each is read
+    "Localise the scans of a bag's radar topic in the order they are read, timed by their headers."
+    t0 = None
+    for _, stamp, scan in read_bag(path, topic, bag_sensor(path, topic, sensor)):
+        t0 = stamp if t0 is None else t0
+        f = loc.update(scan, stamp) if loc.exclude_us is None else loc.close_loop(scan, stamp)
+        place_t = int(loc.map_t[f.place]) if f.place >= 0 else -1
+        yield _row(f, t0, place_t, None, threshold)
+
 # %% ../nbs/16a_localise.ipynb #80aac72f
 def open_map(path:str|Path,           # a saved database folder, or a map foray folder
              checkpoint=None,         # the encoder (default: the database's)
@@ -512,23 +654,37 @@ def open_map(path:str|Path,           # a saved database folder, or a map foray 
 # %% ../nbs/16a_localise.ipynb #182638bc
 def localise(map:str|None=None, query:str|None=None, out:str='track.csv', checkpoint=None, seq:int=1,
              loop_closure:bool=False, exclude_s:float=LOOP_CLOSURE_S, threshold:float|None=None, index:str|None=None,
-             cache_dir=None, progress:bool=True, bf16:bool=False) -> list[dict]:
+             cache_dir=None, progress:bool=True, bf16:bool=False, bag:str|None=None, topic:str='/Navtech/Polar',
+             sensor:str|None=None, emit=None) -> list[dict]:
     "What `rupr_localise` does (see its arguments), raising `RadarError` on bad input; the track rows."
-    if query is None: raise RadarError("give --query (the foray to localise)")
+    if (query is None) == (bag is None):
+        raise RadarError("give --query (the foray to localise) or --bag (a ROS bag), one of them")
     if map is None and not loop_closure:
         raise RadarError("give --map (a database or a foray), or --loop_closure")
-    qf = Foray(query)
+    qf = Foray(query) if bag is None else None
     if loop_closure: loc, map_xy = Localiser.loop_closure(checkpoint, seq, exclude_s, bf16=bf16), None
     else:
         db = open_map(map, checkpoint, index, cache_dir, progress)
         loc, map_xy = Localiser(db, seq_len=seq, bf16=bf16), db.xy
-    rows = localise_foray(loc, qf, threshold, progress)
+    if qf is not None: rows = localise_foray(loc, qf, threshold, progress)
+    else:
+        rows = []
+        for r in localise_bag(loc, bag, topic, sensor, threshold):   # each fix as soon as its scan is read
+            rows.append(r)
+            if emit is not None: emit(r)
     write_track(out, rows)
     xy = map_xy if map_xy is not None else np.array([[r['true_x'], r['true_y']] for r in rows])
-    fig = plot_track(xy, rows, f"{qf.name}: K = {seq}" + (' (loop closure)' if loop_closure else ''))
+    name = qf.name if qf is not None else f"{Path(bag).name} {topic}"
+    fig = plot_track(xy, rows, f"{name}: K = {seq}" + (' (loop closure)' if loop_closure else ''))
     fig.savefig(Path(out).with_suffix('.png'), dpi=100, bbox_inches='tight')
     plt.close(fig)
     return rows
+
+# %% ../nbs/16a_localise.ipynb #cf45fb22
+def print_fix(row:dict) -> None: # a track row
+    "One line on stdout for a fix, as a bag is localised (flushed, for a pipe)."
+    where = f"place {row['place']} at ({row['x']:.1f}, {row['y']:.1f}) m, score {row['score']:.3f}"
+    print(f"t={row['time_s']:.2f} s: " + (where if row['place'] >= 0 else 'no fix'), flush=True)
 
 # %% ../nbs/16a_localise.ipynb #a6b5e3b7
 @cli
@@ -544,10 +700,13 @@ def rupr_localise(map:str=None,           # a saved PlaceDatabase folder, or a m
                   cache_dir:str=None,     # polar cache folder (default: $RUPR_CACHE_DIR)
                   quiet:bool=False,       # no progress bar
                   bf16:bool=False,        # embed under bfloat16 autocast (faster on AVX-512 BF16 / AMX CPUs)
+                  bag:str=None,           # a ROS 1 .bag or ROS 2 bag folder to localise instead of --query
+                  topic:str='/Navtech/Polar', # the bag's radar topic (sensor_msgs/Image)
+                  sensor:str=None,        # the bag's sensor preset (default: its images' geometry tells)
                  ):
-    "Localise a radar foray against a map (or its own past), one fix per scan: a track CSV and its figure."
+    "Localise a radar foray or ROS bag against a map (or its own past), one fix per scan: a track CSV and its figure."
     args = (map, query, out, checkpoint, seq, loop_closure, exclude_s, threshold, index, cache_dir, not quiet,
-            bf16)
+            bf16, bag, topic, sensor, None if quiet else print_fix)
     try: rows = localise(*args)
     except RadarError as e:
         print(f"rupr_localise: error: {e}", file=sys.stderr)

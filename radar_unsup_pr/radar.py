@@ -14,7 +14,8 @@ from .sensors import SENSORS, Sensor, get_sensor, to_microseconds, read_frame_ti
 
 # %% auto #0
 __all__ = ['ENCODER_SIZE', 'RESOLUTION', 'HEADER', 'RadarScan', 'load_scan', 'scan_layout', 'sensors_matching', 'polar_scan_time',
-           'load_sensor_scan', 'save_scan', 'polar_to_cartesian', 'CartesianProjector', 'spin']
+           'decode_scan_image', 'load_sensor_scan', 'scan_image', 'save_scan', 'polar_to_cartesian',
+           'CartesianProjector', 'spin']
 
 # %% ../nbs/01_radar.ipynb #a6c8eeaf
 ENCODER_SIZE = SENSORS['oxford'].encoder_size  # encoder ticks per revolution of the CTS350-X
@@ -131,6 +132,17 @@ def _polar_layout_scan(img:np.ndarray, s:Sensor, path:Path, time:int|None) -> Ra
     az = (np.arange(A) * (2 * np.pi / A)).astype(np.float32)
     return RadarScan(ts, az, np.ones(A, bool), np.ascontiguousarray(img.T), float(s.resolution))
 
+# %% ../nbs/01_radar.ipynb #4d7e3d91
+def decode_scan_image(img:np.ndarray,  # (rows, columns) uint8: a decoded scan image
+                      sensor:Sensor,   # the preset it is from
+                      time:int|None,   # UNIX us of a polar image (None: `polar_scan_time` of `path`)
+                      path:Path|str='scan', # where the image came from, for messages
+                     ) -> RadarScan:
+    "The scan of an image in memory, in the Oxford layout or as a plain polar image of `sensor`."
+    path = Path(path)
+    if scan_layout(sensor, img.shape, str(path)) == 'oxford': return _oxford_layout_scan(img, sensor, path)
+    return _polar_layout_scan(img, sensor, path, time)
+
 # %% ../nbs/01_radar.ipynb #a8ef9147
 def load_sensor_scan(path:str|Path,      # a scan file of the preset's dataset
                      sensor:str|Sensor,  # a preset name of `sensors.SENSORS`, or a `Sensor`
@@ -139,9 +151,7 @@ def load_sensor_scan(path:str|Path,      # a scan file of the preset's dataset
     "Read one scan of any sensor preset, in the Oxford layout or as a plain polar image."
     path = Path(path)
     s = get_sensor(sensor, str(path))
-    img = _read_png(path)
-    if scan_layout(s, img.shape, str(path)) == 'oxford': return _oxford_layout_scan(img, s, path)
-    return _polar_layout_scan(img, s, path, time)
+    return decode_scan_image(_read_png(path), s, time, path)
 
 # %% ../nbs/01_radar.ipynb #cf9e3942
 def _check_scan(path:Path, scan:RadarScan):
@@ -153,7 +163,7 @@ def _check_scan(path:Path, scan:RadarScan):
     _check_azimuths(scan.azimuths, path)
 
 # %% ../nbs/01_radar.ipynb #10ed4173
-def _scan_image(scan:RadarScan, encoder_size:int) -> np.ndarray:
+def scan_image(scan:RadarScan, encoder_size:int) -> np.ndarray:
     "The (A, 11 + R) uint8 image that stores `scan` in the dataset's layout."
     A, R = scan.power.shape
     ticks = np.round(scan.azimuths.astype(np.float64) / (2 * np.pi) * encoder_size).astype('<u2')
@@ -173,7 +183,7 @@ def save_scan(path:str|Path,   # where to write the PNG
     "Write `scan` in the dataset's PNG format, so that `load_scan` returns it unchanged."
     path = Path(path)
     _check_scan(path, scan)
-    img = _scan_image(scan, encoder_size)
+    img = scan_image(scan, encoder_size)
     ok, buf = cv2.imencode('.png', img, [cv2.IMWRITE_PNG_COMPRESSION, compression])
     if not ok: raise RadarError(f"{path}: could not encode the scan as PNG")
     buf.tofile(path)
