@@ -31,8 +31,9 @@ __all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'PAPER', 'PAPER_F_SCO
            'read_split', 'read_manifest', 'write_manifest', 'check_experiment_out', 'world_folder', 'default_settings',
            'world_is_there', 'world_leftovers', 'default_world', 'training_key', 'stale_run', 'train_variants',
            'evaluate_one', 'result_row', 'results_rows', 'pct', 'results_markdown', 'write_results', 'read_results',
-           'sequence_row', 'write_sequence_results', 'comparison_markdown', 'paper_claims', 'check_experiment',
-           'experiment_data', 'evaluate_models', 'reproduce', 'run_experiment', 'rupr_reproduce', 'main']
+           'sequence_row', 'write_sequence_results', 'comparison_markdown', 'paper_claims', 'claim_comparisons',
+           'claim_intervals', 'claim_verdict', 'claims_markdown', 'check_experiment', 'experiment_data',
+           'evaluate_models', 'reproduce', 'run_experiment', 'rupr_reproduce', 'main']
 
 # %% ../nbs/20_reproduce.ipynb #9fe10dde
 @dataclass
@@ -374,6 +375,49 @@ def paper_claims(rows:list,             # results rows (from `results_rows` or `
     return {f"vT, vTR and vTR2 above vR ({column})": all(v[k] > v['vR'] for k in ('vT', 'vTR', 'vTR2')),
             f"vTR2 best of the four variants ({column})": v['vTR2'] >= max(v.values()),
             f"vTR2 above every baseline ({column})": bool(base) and all(v['vTR2'] > b for b in base)}
+
+# %% ../nbs/20_reproduce.ipynb #825a4fd2
+from .uncertainty import (Bootstrap, Interval, paired_difference, bootstrap_pair_difference,
+                                        verdict, claim_sentence)
+
+# %% ../nbs/20_reproduce.ipynb #a7f24c9f
+def claim_comparisons(baselines=(), # baseline names of the results
+                     ) -> dict:     # {claim: [(model, the model it must beat), ...]}
+    "The paper's claims as the paired differences each rests on."
+    return {'vT, vTR and vTR2 above vR': [(v, 'vR') for v in ('vT', 'vTR', 'vTR2')],
+            'vTR2 best of the four variants': [('vTR2', v) for v in ('vR', 'vT', 'vTR')],
+            'vTR2 above every baseline': [('vTR2', b) for b in baselines]}
+
+# %% ../nbs/20_reproduce.ipynb #b778e4bc
+def claim_intervals(hits:dict,                  # {model: (n_q,) hits on the same queries, or [hits of each pair]}
+                    baselines=(),               # which of `hits` are baselines
+                    boot:Bootstrap=Bootstrap(), # resamples, level, seed
+                   ) -> dict:                   # {claim: {(a, b): Interval of Recall(a) - Recall(b)}}
+    "The paired difference behind every comparison of every claim (a claim without its models is left out)."
+    def diff(a, b):
+        x, y = hits[a], hits[b]
+        return bootstrap_pair_difference(x, y, boot) if isinstance(x, list) else paired_difference(x, y, boot)
+    return {claim: {(a, b): diff(a, b) for a, b in pairs}
+            for claim, pairs in claim_comparisons(baselines).items()
+            if pairs and all(m in hits for p in pairs for m in p)}
+
+# %% ../nbs/20_reproduce.ipynb #6b6b6ce9
+def claim_verdict(ivs:dict) -> str: # {(a, b): Interval} of one claim
+    "'fails' when a difference it rests on is below zero, 'holds' when all are above, else 'tie'."
+    v = [verdict(iv) for iv in ivs.values()]
+    return 'fails' if 'fails' in v else 'holds' if all(x == 'holds' for x in v) else 'tie'
+
+# %% ../nbs/20_reproduce.ipynb #b95a10cc
+def claims_markdown(claims:dict,          # from `claim_intervals`
+                    what:str='Recall@1',  # the figure compared
+                    over:str='queries',   # what the intervals resample: 'queries' or 'pairs'
+                   ) -> str:
+    "The claims as README sentences: each verdict, then every difference it rests on with its interval."
+    lines = []
+    for claim, ivs in claims.items():
+        lines.append(f"- **{claim} ({what}): {claim_verdict(ivs)}**")
+        lines += [f"  - {claim_sentence(f'{a} above {b}', iv, over)}" for (a, b), iv in ivs.items()]
+    return '\n'.join(lines) + '\n'
 
 # %% ../nbs/20_reproduce.ipynb #f3a44b2c
 def check_experiment(profile:str, variants, baselines, weights=None) -> list: # the baselines to evaluate
