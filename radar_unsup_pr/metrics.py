@@ -75,8 +75,8 @@ class Protocol:
     pos_radius: float               # ball search: pairs within this (metres) are true positives
     neg_radius: float               # ball search: pairs beyond this (metres) are false positives
     exclude_s: float|None = None    # loop closure: pairs closer in time (seconds) do not count; None: all count
-    query_stride: int = 1           # score every this-many-th query
-    drop_beyond: float|None = None  # drop queries with no map scan within this (metres); None: keep them
+    query_stride: int = 1           # score every k-th scan of query and map (`protocols.apply_protocol`)
+    drop_beyond: float|None = None  # drop queries with no map scan this near (m); None: keep all
     reports: str = 'recall_at_n'    # the figure the protocol reports
     citation: str = ''              # where its settings come from
 
