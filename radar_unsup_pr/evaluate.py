@@ -23,10 +23,13 @@ from .localise import (sequence_report, sequence_markdown, score_matrix, plot_se
                                      nearest_places, travel_directions, travelled)
 
 # %% auto #0
-__all__ = ['percent', 'metric_rows', 'metrics_markdown', 'metrics_title', 'write_figures', 'evaluate_embeddings',
-           'embeddings_file', 'foray_embeddings', 'collect_results', 'check_out', 'make_out', 'lock_holder', 'locked',
-           'check_positions', 'baseline_geometry', 'direction_masks', 'recall_by_direction', 'add_sequence_results',
-           'score_forays', 'evaluation_markdown', 'evaluate_forays', 'rupr_evaluate', 'main']
+__all__ = ['CONDITION_COLUMNS', 'REPORTS', 'percent', 'metric_rows', 'metrics_markdown', 'metrics_title', 'write_figures',
+           'evaluate_embeddings', 'embeddings_file', 'foray_embeddings', 'collect_results', 'check_out', 'make_out',
+           'lock_holder', 'locked', 'check_positions', 'baseline_geometry', 'direction_masks', 'recall_by_direction',
+           'add_sequence_results', 'score_pair', 'score_forays', 'evaluation_markdown', 'evaluate_forays', 'base_row',
+           'pair_row', 'protocol_summary', 'condition_summary', 'table_markdown', 'summary_markdown',
+           'write_protocol_results', 'protocol_forays', 'evaluate_protocol', 'flags_protocol', 'flags_geometry',
+           'report_protocol', 'rupr_evaluate', 'main']
 
 # %% ../nbs/19_evaluate.ipynb #00a95099
 def percent(v) -> str:
@@ -271,16 +274,37 @@ def add_sequence_results(res:dict,                  # from `evaluate_embeddings`
         save_figure(fig, out/'sequence_matches')
     return res
 
+# %% ../nbs/19_evaluate.ipynb #87d2f03a
+import csv, json
+from .protocols import SPLITS, protocol_named, dataset_pairs, apply_protocol, scoring, embedding_hits
+from .uncertainty import Bootstrap, Interval, bootstrap_recall, bootstrap_pairs, percentile_interval
+from .conditions import foray_conditions
+
+# %% ../nbs/19_evaluate.ipynb #bd9edba2
+def score_pair(q:Embeddings, db:Embeddings,   # a query foray's embeddings and its map's (all their scans)
+               protocol:Protocol,             # its stride and dropped queries are applied here
+               out:Path|None, metric=None,    # the pair's folder (None: nothing written); a non-Euclidean distance
+               name:str='', **kw,             # what is evaluated; `evaluate_embeddings` arguments
+              ) -> tuple[dict, Embeddings, Embeddings]: # (its metrics, the query and map scans scored)
+    "A pair scored on the scans its protocol keeps; metrics.json names a protocol that strides or drops, and the drops."
+    qs, dbs, dropped = apply_protocol(q, db, protocol)
+    p = scoring(protocol)
+    res = evaluate_embeddings(qs, dbs, out, p, metric, name=name, **kw)
+    if p != protocol:
+        res.update(protocol=protocol.to_dict(), n_dropped=dropped)
+        if out is not None: save_metrics(Path(out)/'metrics.json', res)
+    return res, qs, dbs
+
 # %% ../nbs/19_evaluate.ipynb #1b513ddc
 def score_forays(q:Embeddings, db:Embeddings,      # the query's and the map's embeddings
                  qp:Foray, mp:Foray, out:Path,     # their forays; the evaluation folder
                  protocol:Protocol, baseline:str|None, name:str, # which pairs count and how; what is evaluated
                  seq:int|None=None, **kw) -> dict: # sequences of `seq` scans too; `evaluate_embeddings` arguments
-    "The metrics (and files) of `q` against `db`, with sequences when `seq` is given."
+    "The metrics (and files) of `q` against `db` on the scans the protocol keeps, with sequences when `seq` is given."
     metric = baseline_metric(baseline) if baseline else None
-    res = evaluate_embeddings(q, db, out, protocol, metric, name=name, **kw)
+    res, q, db = score_pair(q, db, protocol, out, metric, name, **kw)
     if seq is None: return res
-    return add_sequence_results(res, q, db, qp, mp, seq, out, protocol, metric, kw.get('figures', True))
+    return add_sequence_results(res, q, db, qp, mp, seq, out, scoring(protocol), metric, kw.get('figures', True))
 
 # %% ../nbs/19_evaluate.ipynb #2e5d31d4
 def evaluation_markdown(res:dict) -> str: # results of `evaluate_forays`
@@ -322,17 +346,199 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
     finally:
         if new and out.is_dir() and not any(out.iterdir()): out.rmdir()    # nothing that looks like a result
 
+# %% ../nbs/19_evaluate.ipynb #24cd57d5
+def base_row(map:str, query:str, res:dict, iv) -> dict: # the pair; its metrics; its Recall@1 Interval or None
+    "The pair's counts, Recall@1 with its interval, Recall@P95 and F1."
+    nan = float('nan')
+    return {'map': map, 'query': query, 'queries': res['n_queries'], 'dropped': res.get('n_dropped', 0),
+            'localisable': res['n_localisable'], 'Recall@1': res['recall_at_n'][1] if iv else nan,
+            'Recall@1 lo': iv.lo if iv else nan, 'Recall@1 hi': iv.hi if iv else nan,
+            'Recall@P95': res['recall_at_precision'][0.95], 'max F1': res['f_scores']['F1']}
+
+# %% ../nbs/19_evaluate.ipynb #32f53399
+CONDITION_COLUMNS = (('direction', 'same'), ('direction', 'reversed'), ('lane', 'same lane'), ('lane', 'other lane'))
+
+# %% ../nbs/19_evaluate.ipynb #6897537a
+def pair_row(map:str, query:str,  # the pair's foray names
+             res:dict, hits:np.ndarray, # its metrics and its queries' hits
+             conds:dict|None=None,      # its queries' labels (`conditions.foray_conditions`)
+             boot:Bootstrap=Bootstrap()) -> dict:
+    "A row of the per-pair table: the pair, its counts, Recall@1 with its interval over queries, F1, per condition."
+    iv = bootstrap_recall(hits, boot) if not np.isnan(hits).all() else None
+    nan = float('nan')
+    rec = lambda m: float(np.nanmean(hits[m])) if (m & ~np.isnan(hits)).any() else nan
+    by = {f'Recall@1 {lab}': rec(conds[k] == lab) for k, lab in CONDITION_COLUMNS} if conds else {}
+    return {**base_row(map, query, res, iv), **by}
+
+# %% ../nbs/19_evaluate.ipynb #32189f93
+REPORTS = {'recall_at_n': ('median Recall@1 over pairs', np.median), 'median_recall_at_1':
+           ('median Recall@1 over pairs', np.median), 'recall_at_1': ('mean Recall@1 over pairs', np.mean),
+           'max_f1': ('median maximum F1 over pairs', np.median)}   # what a protocol's `reports` summarises
+
+# %% ../nbs/19_evaluate.ipynb #9d4bd9f0
+def protocol_summary(protocol:Protocol, rows:list, hits:list, # the protocol; its pairs' rows and hits
+                     boot:Bootstrap=Bootstrap()) -> dict:
+    "The protocol's figure over its pairs with its interval (recall: pairs and queries resampled; F1: pairs)."
+    what, stat = REPORTS.get(protocol.reports, REPORTS['recall_at_n'])
+    ok = [h for h in hits if not np.isnan(h).all()]
+    if protocol.reports == 'max_f1':
+        f1 = np.array([r['max F1'] for r in rows], float)
+        f1 = f1[np.isfinite(f1)]
+        pick = boot.rng.integers(0, len(f1), (boot.n_boot, len(f1))) if len(f1) else None
+        iv = percentile_interval(stat(f1[pick], axis=1), stat(f1), boot, len(f1)) if len(f1) else None
+    elif not ok: iv = None
+    else: iv = bootstrap_pairs(ok, boot, stat) if len(ok) > 1 else bootstrap_recall(ok[0], boot)
+    return dict(protocol=protocol.to_dict(), figure=what, pairs=len(rows),
+                **(iv.as_dict() if iv else dict(estimate=None, lo=None, hi=None)))
+
+# %% ../nbs/19_evaluate.ipynb #b1c5e87f
+def condition_summary(protocol:Protocol, hits:list, conds:list, # the pairs' hits and their queries' labels
+                      boot:Bootstrap=Bootstrap()) -> dict:      # {label: Interval as a dict, or None}
+    "Recall@1 per condition over the pairs (median or mean as the protocol reports), with its interval."
+    stat = REPORTS.get(protocol.reports, REPORTS['recall_at_n'])[1]
+    out = {}
+    for k, lab in CONDITION_COLUMNS:
+        part = [h[c[k] == lab] for h, c in zip(hits, conds)]
+        part = [h for h in part if (~np.isnan(h)).any()]
+        out[lab] = bootstrap_pairs(part, boot, stat).as_dict() if part else None
+    return out
+
+# %% ../nbs/19_evaluate.ipynb #c442e20a
+def table_markdown(rows:list) -> str: # rows of `pair_row`
+    "The per-pair table in Markdown: recalls and F1 in percent and fractions as the results table prints them."
+    cols = list(rows[0])
+    fmt = lambda k, v: (f'{v}' if not isinstance(v, float) else 'undefined' if not math.isfinite(v)
+                        else f'{v:.2f}' if k == 'max F1' else f'{100 * v:.2f}')
+    return '\n'.join(['| ' + ' | '.join(cols) + ' |', '|' + '---|' * len(cols)] +
+                     ['| ' + ' | '.join(fmt(k, r[k]) for k in cols) + ' |' for r in rows]) + '\n'
+
+# %% ../nbs/19_evaluate.ipynb #ae58a334
+def summary_markdown(summary:dict, missing:list) -> str: # from `protocol_summary`; the named forays not found
+    "The protocol's figure with its interval, what it rests on, and the forays missing."
+    p = summary['protocol']
+    f1 = p['reports'] == 'max_f1'
+    v = lambda x: 'undefined' if x is None else f'{x:.3f}' if f1 else f'{100 * x:.2f} %'
+    s = (f"## Protocol {p['name']}\n\n{summary['figure']}: **{v(summary['estimate'])}** "
+         f"(95 % interval {v(summary['lo'])} to {v(summary['hi'])}), over {summary['pairs']} pairs.\n\n"
+         f"Settings: Recall@N within {p['radius']:g} m, ball search {p['pos_radius']:g} m / {p['neg_radius']:g} m, "
+         f"every {p['query_stride']}th scan, queries without a map scan within "
+         f"{p['drop_beyond'] if p['drop_beyond'] is not None else 'any'} m dropped. Source: {p['citation']}.\n")
+    c, iv = summary.get('conditions') or {}, lambda v: 'undefined' if v is None else Interval(**v).points()
+    if c: s += '\nBy condition (Recall@1 in %, 95 % interval): ' + '; '.join(f"{k} {iv(v)}" for k, v in c.items()) + '.\n'
+    return s + (f"\nMissing ({len(missing)} named forays not found): {', '.join(missing)}\n" if missing else '')
+
+# %% ../nbs/19_evaluate.ipynb #0cdf5518
+def write_protocol_results(out:Path, rows:list, summary:dict, missing:list) -> dict: # the checked folder
+    "`pairs.csv`, `pairs.md`, `summary.json` and `summary.md` in `out`; the summary, with `missing`."
+    summary = {**summary, 'missing': list(missing)}
+    with open(out/'pairs.csv', 'w', newline='') as f:
+        w = csv.DictWriter(f, list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    (out/'pairs.md').write_text(table_markdown(rows))
+    (out/'summary.json').write_text(json.dumps(jsonable(summary), indent=1, allow_nan=False))
+    (out/'summary.md').write_text(summary_markdown(summary, missing))
+    return summary
+
+# %% ../nbs/19_evaluate.ipynb #fa30e846
+def protocol_forays(data, protocol:Protocol) -> tuple[list, list]: # ([(map, query, their Forays)], [missing names])
+    "The protocol's pairs found under `data` as forays, checked (one sensor, one frame) before any work."
+    pairs, missing = dataset_pairs(data, SPLITS[protocol.name])
+    if not pairs:
+        raise RadarError(f"{data}: none of protocol {protocol.name}'s pairs is there "
+                         f"(missing {len(missing)} named forays: {', '.join(missing[:5])}...)")
+    forays = {}
+    for _, _, a, b in pairs:
+        for p in (a, b): forays.setdefault(p, Foray(p))
+    found = [(m, q, forays[a], forays[b]) for m, q, a, b in pairs]
+    for _, _, mp, qp in found:
+        check_same_sensor(mp, qp)
+        check_positions(mp, qp)
+    return found, missing
+
+# %% ../nbs/19_evaluate.ipynb #e7976de4
+def evaluate_protocol(protocol:str|Protocol, # a preset's name (`protocols.PROTOCOLS`) or one
+                      data:str,              # the dataset folder, forays under their real names
+                      out:str,               # output folder (OUT/pairs/..., OUT/pairs.csv, OUT/summary.json)
+                      checkpoint=None, baseline:str|None=None, # what is evaluated
+                      figures:bool=False,    # draw each pair's figures
+                      boot:Bootstrap=Bootstrap(), # the intervals' resamples and seed
+                      **ekw,                 # `foray_embeddings` arguments (weights, geometry, batch_size, ...)
+                     ) -> dict:              # the summary, as summary.json holds it
+    "Every pair of a published protocol found under `data`, scored, tabled and summarised."
+    p = protocol_named(protocol) if isinstance(protocol, str) else protocol
+    out, (pairs, missing) = check_out(out), protocol_forays(data, p)
+    if baseline is not None: check_baseline(baseline)
+    elif checkpoint is not None: model_digest(checkpoint)
+    else: raise RadarError('give a checkpoint or a baseline to evaluate')
+    if baseline is not None: ekw['geometry'] = baseline_geometry(checkpoint, ekw.get('geometry'))
+    name, metric = (f'baseline {baseline}', baseline_metric(baseline)) if baseline else (Path(checkpoint).name, None)
+    rows, hits, conds = [], [], []
+    with locked(make_out(out)):
+        for mn, qn, mp, qp in pairs:
+            kw = dict(checkpoint=checkpoint, baseline=baseline, folder=out/'embeddings', map_foray=mp, **ekw)
+            db, q = foray_embeddings(mp, **kw), foray_embeddings(qp, **kw)
+            res, qs, dbs = score_pair(q, db, p, out/'pairs'/f'{qn}_against_{mn}', metric, name, figures=figures)
+            hits.append(embedding_hits(qs, dbs, scoring(p), metric))
+            conds.append(foray_conditions(qs, dbs, qp, mp))
+            rows.append(pair_row(mn, qn, res, hits[-1], conds[-1], boot))
+        summary = protocol_summary(p, rows, hits, boot)
+        summary['conditions'] = condition_summary(p, hits, conds, boot)
+        return write_protocol_results(out, rows, summary, missing)
+
+# %% ../nbs/19_evaluate.ipynb #12edadf5
+from .protocols import PROTOCOLS
+
+# %% ../nbs/19_evaluate.ipynb #3bf6d327
+def flags_protocol(name:str|None=None,        # --protocol (None: the paper's)
+                   radius:float|None=None,    # --radius (None: the preset's)
+                   pos_radius:float|None=None, neg_radius:float|None=None, # --pos-radius, --neg-radius
+                   exclude_s:float|None=None, # --exclude-s
+                  ) -> Protocol:
+    "The protocol of a command line: a preset, with the settings given on the command line in place of its own."
+    p = protocol_named(name or PAPER_PROTOCOL.name)
+    given = {k: v for k, v in dict(radius=radius, pos_radius=pos_radius, neg_radius=neg_radius,
+                                   exclude_s=exclude_s).items() if v is not None}
+    return p.but(**given) if given else p
+
+# %% ../nbs/19_evaluate.ipynb #cdf01b4d
+def flags_geometry(cart_width:int|None=None, cart_resolution:float|None=None, # --cart-width, --cart-resolution
+                  ) -> ImageGeometry|None: # None: neither given (a checkpoint's images, or the paper's)
+    "The images of a command line's baselines."
+    given = {k: v for k, v in dict(cart_width=cart_width, cart_resolution=cart_resolution).items() if v is not None}
+    return ImageGeometry(**given) if given else None
+
+# %% ../nbs/19_evaluate.ipynb #386d8260
+def report_protocol(p:Protocol, data:str|None, out:str, # the protocol, the dataset folder, the output folder
+                    checkpoint, baseline,          # what is evaluated
+                    named:str|None,                # --protocol as given (None: --data without it, refused)
+                    caught:list,                   # the warnings caught so far (printed here)
+                    **ekw) -> None:                # `foray_embeddings` arguments
+    "`rupr_evaluate --protocol NAME --data DIR`: every pair found scored, the forays missing said, the summary printed."
+    if data is None: raise RadarError('give --map and --query (or --data with --protocol)')
+    if named is None: raise RadarError('--data needs --protocol (which forays and pairs to score)')
+    s = evaluate_protocol(p, data, out, checkpoint, baseline, **ekw)
+    if s['missing']:
+        n = len(SPLITS[p.name].forays)
+        print(f"rupr_evaluate: warning: {len(s['missing'])} of the protocol's {n} named forays are not under {data}: "
+              f"{', '.join(s['missing'])}", file=sys.stderr)
+    for w in caught: print(f"rupr_evaluate: warning: {w.message}", file=sys.stderr)
+    print(summary_markdown(s, s['missing']))
+    print(f"per-pair table: {Path(out)/'pairs.md'} ({s['pairs']} pairs)")
+
 # %% ../nbs/19_evaluate.ipynb #37ab6df6
 @cli
-def rupr_evaluate(map:Param('the map (database) foray folder', str, required=True)=None,
-                  query:Param('the query foray folder (the same as --map: loop closure)', str, required=True)=None,
+def rupr_evaluate(map:Param('the map (database) foray folder (or give --data)', str)=None,
+                  query:Param('the query foray folder (the same as --map: loop closure)', str)=None,
                   out:Param('output folder', str, required=True)=None,
+                  protocol:Param(f"a published protocol: {', '.join(PROTOCOLS)} (default paper)", str)=None,
+                  data:str=None,            # a dataset folder: every pair of --protocol's named forays found there
                   checkpoint:str=None,      # checkpoint file or run folder (from rupr_train)
                   baseline:Param(f"evaluate a baseline instead: {', '.join(BASELINES)}", str)=None,
                   weights:str=None,         # torchvision VGG-19 ImageNet weights file, for --baseline vgg19_imagenet
-                  radius:float=PAPER_PROTOCOL.radius,         # Recall@N radius, metres
-                  pos_radius:float=PAPER_PROTOCOL.pos_radius, # ball search: true positives within, metres
-                  neg_radius:float=PAPER_PROTOCOL.neg_radius, # ball search: false positives beyond, metres
+                  radius:float=None,        # Recall@N radius, metres (default: the protocol's)
+                  pos_radius:float=None,    # ball search: true positives within, metres (default: the protocol's)
+                  neg_radius:float=None,    # ball search: false positives beyond, metres (default: the protocol's)
                   exclude_s:float=None,     # ignore pairs closer in time (seconds); default 30 when --query is --map
                   match_precision:float=0.8, # precision of the ball-search match matrix figure
                   embeddings:str=None,      # folder of saved embeddings to reuse (default OUT/embeddings)
@@ -350,14 +556,13 @@ def rupr_evaluate(map:Param('the map (database) foray folder', str, required=Tru
         warnings.simplefilter('always', UndefinedRecallWarning)
         try:
             if checkpoint is None and baseline is None: raise RadarError('give --checkpoint or --baseline')
-            protocol = PAPER_PROTOCOL.but(radius=radius, pos_radius=pos_radius, neg_radius=neg_radius,
-                                          exclude_s=exclude_s)
-            given = {k: v for k, v in dict(cart_width=cart_width, cart_resolution=cart_resolution).items()
-                     if v is not None}
-            geometry = ImageGeometry(**given) if given else None
-            res = evaluate_forays(map, query, out, protocol, seq, match_precision, figures, checkpoint=checkpoint,
-                                  baseline=baseline, weights=weights, folder=embeddings, geometry=geometry,
-                                  batch_size=batch_size, device=device, cache_dir=cache_dir, progress=not quiet)
+            p = flags_protocol(protocol, radius, pos_radius, neg_radius, exclude_s)
+            ekw = dict(weights=weights, geometry=flags_geometry(cart_width, cart_resolution), batch_size=batch_size,
+                       device=device, cache_dir=cache_dir, progress=not quiet)
+            if data is not None or map is None or query is None:
+                return report_protocol(p, data, out, checkpoint, baseline, protocol, caught, **ekw)
+            res = evaluate_forays(map, query, out, p, seq, match_precision, figures, checkpoint=checkpoint,
+                                  baseline=baseline, folder=embeddings, **ekw)
         except RadarError as e:
             print(f"rupr_evaluate: error: {e}", file=sys.stderr)
             sys.exit(2)

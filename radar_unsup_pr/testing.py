@@ -11,7 +11,7 @@ import torch
 from .radar import RadarScan, save_scan, RESOLUTION, ENCODER_SIZE
 
 # %% auto #0
-__all__ = ['write_toy_foray', 'sdk_radar_polar_to_cartesian', 'TinyEncoder']
+__all__ = ['write_toy_foray', 'write_toy_ins', 'sdk_radar_polar_to_cartesian', 'TinyEncoder']
 
 # %% ../nbs/04_testing.ipynb #a574088e
 def _toy_targets(rng, n, n_bins, speed, n_targets):
@@ -60,6 +60,23 @@ def write_toy_foray(path:str|Path,          # folder to create (the foray)
         save_scan(path/'radar'/f'{ts}.png', scan)
     (path/'radar.timestamps').write_text(''.join(f'{ts} 1\n' for ts in stamps))
     return path
+
+# %% ../nbs/04_testing.ipynb #79ae16db
+from .poses import INS_COLUMNS
+
+# %% ../nbs/04_testing.ipynb #511db97d
+def write_toy_ins(path:str|Path,     # the foray folder
+                  timestamps,        # (n,) microseconds of its scans
+                  xy,                # (n, 2) their positions (northing, easting), metres
+                 ) -> Path:          # the file written
+    "A `gps/ins.csv` with a good INS solution at each scan's time and place (heading and the rest 0)."
+    rows = [','.join(INS_COLUMNS)]
+    for t, (x, y) in zip(timestamps, np.asarray(xy, float)):
+        v = dict(timestamp=int(t), ins_status='INS_SOLUTION_GOOD', northing=x, easting=y, utm_zone='30U')
+        rows.append(','.join(str(v.get(c, 0)) for c in INS_COLUMNS))
+    (Path(path)/'gps').mkdir(parents=True, exist_ok=True)
+    (Path(path)/'gps'/'ins.csv').write_text('\n'.join(rows) + '\n')
+    return Path(path)/'gps'/'ins.csv'
 
 # %% ../nbs/04_testing.ipynb #066ac085
 def sdk_radar_polar_to_cartesian(azimuths, fft_data, radar_resolution, cart_resolution, cart_pixel_width,
