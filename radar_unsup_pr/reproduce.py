@@ -33,7 +33,8 @@ __all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'PAPER', 'PAPER_F_SCO
            'evaluate_one', 'result_row', 'results_rows', 'pct', 'results_markdown', 'write_results', 'read_results',
            'sequence_row', 'write_sequence_results', 'comparison_markdown', 'paper_claims', 'claim_comparisons',
            'claim_intervals', 'claim_verdict', 'claims_markdown', 'check_experiment', 'experiment_data',
-           'evaluate_models', 'reproduce', 'run_experiment', 'rupr_reproduce', 'main']
+           'evaluate_models', 'seed_summary', 'seeds_markdown', 'train_more_seeds', 'write_seed_results', 'reproduce',
+           'run_experiment', 'rupr_reproduce', 'main']
 
 # %% ../nbs/20_reproduce.ipynb #9fe10dde
 @dataclass
@@ -224,6 +225,10 @@ def train_variants(train_forays:list,  # training foray folders
         runs[v] = (run, not r.get('skipped', False))
     return runs
 
+# %% ../nbs/20_reproduce.ipynb #fe361be4
+from .evaluate import score_pair, flags_protocol
+from .protocols import PROTOCOLS, scoring
+
 # %% ../nbs/20_reproduce.ipynb #7fe6538f
 @delegates(foray_embeddings, but=['folder', 'map_foray', 'batch_size', 'device'])
 def evaluate_one(name:str, map_foray:Foray, query_foray:Foray, out:Path, # what; the pair; the experiment folder
@@ -237,10 +242,10 @@ def evaluate_one(name:str, map_foray:Foray, query_foray:Foray, out:Path, # what;
     db = foray_embeddings(map_foray, map_foray=map_foray, folder=emb_dir, **kwargs)
     q = foray_embeddings(query_foray, map_foray=map_foray, folder=emb_dir, **kwargs)
     metric = baseline_metric(kwargs['baseline']) if kwargs.get('baseline') else None
-    res = evaluate_embeddings(q, db, out/'eval'/name, protocol, metric, figures=figures, name=name)
-    res['recall_at_1_by_direction'] = recall_by_direction(q, db, query_foray, map_foray, protocol, metric)
-    if seq: res = add_sequence_results(res, q, db, query_foray, map_foray, seq, out/'eval'/name, protocol, metric,
-                                       figures)
+    res, q, db = score_pair(q, db, protocol, out/'eval'/name, metric, name, figures=figures)
+    res['recall_at_1_by_direction'] = recall_by_direction(q, db, query_foray, map_foray, scoring(protocol), metric)
+    if seq: res = add_sequence_results(res, q, db, query_foray, map_foray, seq, out/'eval'/name, scoring(protocol),
+                                       metric, figures)
     return res
 
 # %% ../nbs/20_reproduce.ipynb #984cb320
@@ -461,6 +466,59 @@ def evaluate_models(runs:dict, baselines:list, map_foray:Foray, query_foray:Fora
                                   cache_dir=cache_dir)
     return results
 
+# %% ../nbs/20_reproduce.ipynb #7ec8e118
+def seed_summary(rows_by_seed:dict, # {training seed: results rows (`results_rows`)}, the experiment's first
+                ) -> list:          # one row per model: 'model', 'kind', 'seeds', '<column> mean', '<column> sd'
+    "Each column's mean and standard deviation (ddof 1; NaN for one seed) over the training seeds, per model."
+    first = next(iter(rows_by_seed.values()))
+    cols = [c for c, *_ in COLUMNS] + [c for c in DIRECTIONS if c in first[0]]
+    out = []
+    for r0 in first:
+        v = np.array([[r[c] for c in cols] for rows in rows_by_seed.values() for r in rows
+                      if r['model'] == r0['model']], float)
+        row = dict(model=r0['model'], kind=r0['kind'], seeds=len(v))
+        for c, m, s in zip(cols, v.mean(0), v.std(0, ddof=1) if len(v) > 1 else np.full(len(cols), np.nan)):
+            row[f'{c} mean'], row[f'{c} sd'] = float(m), float(s)
+        out.append(row)
+    return out
+
+# %% ../nbs/20_reproduce.ipynb #c48786c8
+def seeds_markdown(rows:list) -> str: # from `seed_summary`
+    "The mean and spread over training seeds: 'mean +- sd' in percent (F-scores as fractions)."
+    cols = [k[:-5] for k in rows[0] if k.endswith(' mean')]
+    f = lambda c, m, s: (f"{m:.2f}" if c.startswith('F') else pct(m)) + \
+        ('' if not math.isfinite(s) else f" +- {s:.2f}" if c.startswith('F') else f" +- {100 * s:.2f}")
+    lines = ['| model | seeds | ' + ' | '.join(cols) + ' |', '|' + '---|' * (len(cols) + 2)]
+    lines += [f"| {r['model']} | {r['seeds']} | " + ' | '.join(f(c, r[f'{c} mean'], r[f'{c} sd']) for c in cols) + ' |'
+              for r in rows]
+    return '\n'.join(lines) + '\n\nMean +- standard deviation over training seeds; baselines are not trained (one).\n'
+
+# %% ../nbs/20_reproduce.ipynb #70e72db3
+def train_more_seeds(train_forays:list, out:Path, # training foray folders; the experiment folder
+                     profile:str, variants, seeds, # which seeds besides the experiment's own
+                     map_foray:Foray, query_foray:Foray, protocol:Protocol, progress:bool=True,
+                     **overrides) -> dict: # training settings; {seed: the variants' results rows}
+    "The variants trained and scored again on each of `seeds`, each seed in `out/seeds/seed<S>`."
+    rows = {}
+    for s in seeds:
+        sub = out/'seeds'/f'seed{s}'
+        sub.mkdir(parents=True, exist_ok=True)
+        runs = train_variants(train_forays, sub, profile, variants, progress, **{**overrides, 'seed': s})
+        res = evaluate_models(runs, [], map_foray, query_foray, sub, profile, protocol, progress=progress,
+                              cache_dir=overrides['cache_dir'])
+        rows[s] = results_rows(res)
+    return rows
+
+# %% ../nbs/20_reproduce.ipynb #9f1a088d
+def write_seed_results(out:Path, rows:list) -> list: # the experiment folder; `seed_summary`
+    "seeds.csv (fractions) and seeds.md (percent)."
+    with open(out/'seeds.csv', 'w', newline='') as f:
+        w = csv.DictWriter(f, list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    (out/'seeds.md').write_text(seeds_markdown(rows))
+    return [out/'seeds.csv', out/'seeds.md']
+
 # %% ../nbs/20_reproduce.ipynb #c9d1c7a6
 def reproduce(data:str|Path|None=None,   # a folder of forays (None: the default synthetic world)
               split:str|Path|None=None,  # split file (default: DATA/split.json)
@@ -474,6 +532,7 @@ def reproduce(data:str|Path|None=None,   # a folder of forays (None: the default
               seq:int|None=None,         # also score sequences of this many scans (`sequence.md`, `sequence.csv`)
               force:bool=False,          # write into a non-empty folder that is no experiment (deleting none of it)
               protocol:Protocol=PAPER_PROTOCOL, # how every model and baseline is scored
+              train_seeds:int=1,         # train each variant this many times (seeds seed, seed + 1, ...): seeds.csv
               **overrides,               # training settings (epochs=..., steps=..., any `TrainConfig` field)
              ) -> list:                  # the results rows
     "Train the variants, evaluate them and the baselines on the map/query pair, and write the paper's outputs."
@@ -487,12 +546,13 @@ def reproduce(data:str|Path|None=None,   # a folder of forays (None: the default
     with locked(make_out(out), 'rupr_reproduce'):
         write_manifest(out, m, *OUTPUTS)
         return run_experiment(out, m, data, split, profile, variants, baselines, weights, world, progress, seq, t0,
-                              protocol, **overrides)
+                              protocol, train_seeds, **overrides)
 
 # %% ../nbs/20_reproduce.ipynb #1bedaf45
 def run_experiment(out:Path, m:dict, # the checked, locked experiment folder; its manifest
                    data, split, profile:str, variants, baselines:list, weights, world, progress:bool,
                    seq:int|None, t0:float, protocol:Protocol,
+                   train_seeds:int=1, # each variant trained this many times (`train_more_seeds`)
                    **overrides) -> list: # `reproduce`'s arguments; the results rows
     "`reproduce` in its checked, locked experiment folder `out` with manifest `m`."
     data, s = experiment_data(data, split, out, world, progress, m)
@@ -509,9 +569,16 @@ def run_experiment(out:Path, m:dict, # the checked, locked experiment folder; it
     if seq: write_sequence_results(out, results)
     table = {v: results[v] for v in variants}
     if table: write_bar_charts(table, out)
+    if train_seeds > 1:
+        write_manifest(out, m, 'seeds', 'seeds.csv', 'seeds.md')
+        s0 = overrides.get('seed', 0)
+        more = train_more_seeds([data/n for n in s.train], out, profile, variants, range(s0 + 1, s0 + train_seeds),
+                                map_foray, query_foray, protocol, progress, **overrides)
+        write_seed_results(out, seed_summary({s0: rows, **more}))
     experiment = dict(data=str(data), split=asdict(s), profile=profile, variants=list(variants), baselines=baselines,
                       **({'world_seed': meta.get('seed')} if meta else {}), overrides=overrides,
-                      **({'seq': seq} if seq else {}), seconds=round(time.time() - t0, 1))
+                      **({'seq': seq} if seq else {}), **({'train_seeds': train_seeds} if train_seeds > 1 else {}),
+                      seconds=round(time.time() - t0, 1))
     (out/'experiment.json').write_text(json.dumps(experiment, indent=1))
     return rows
 
@@ -531,6 +598,9 @@ def rupr_reproduce(data:str=None,    # folder of forays (default: the built-in w
                    world_km:float=DEFAULT_KM, # route length of the synthetic world (km)
                    world_seed:int=0,          # the synthetic world's seed: another town of the same kind (OUT/world-seed<S>)
                    quiet:bool=False,          # no progress bars
+                   protocol:Param(f"score under a published protocol: {', '.join(PROTOCOLS)} (default paper)",
+                                  str)=None,
+                   train_seeds:int=1,         # train each variant N times (seeds SEED, SEED+1, ...): seeds.csv, seeds.md
                    seq:int=None,              # also score sequences of SEQ scans: sequence.md, per direction
                    force:bool=False,          # write into a non-empty folder that is no experiment (deletes none of it)
                   ):
@@ -538,7 +608,8 @@ def rupr_reproduce(data:str=None,    # folder of forays (default: the built-in w
     over = {k: v for k, v in (('epochs', epochs), ('steps', steps)) if v is not None}
     try: reproduce(data, split, profile, out, tuple(variants), tuple(baselines), weights,
                    world=dict(forays=world_forays, km=world_km, seed=world_seed), progress=not quiet, seed=seed,
-                   seq=seq, force=force, **over)
+                   seq=seq, force=force, protocol=flags_protocol(protocol),
+                   train_seeds=train_seeds, **over)
     except RadarError as e:
         print(f"rupr_reproduce: error: {e}", file=sys.stderr)
         sys.exit(2)
