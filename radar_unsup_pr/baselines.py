@@ -9,7 +9,7 @@ import numpy as np
 import torch
 import torch.nn as nn
 from fastcore.basics import patch
-from .core import RadarError
+from .core import RadarError, write_atomic
 from .sensors import SENSORS
 from .cache import ForayCache, ImageGeometry
 from .model import RadarEncoder, load_vgg19_weights
@@ -315,8 +315,7 @@ def map_codebook(name:str,          # 'radvlad' or 'fft_radvlad'
     near = int(np.ceil(VLAD_NEAR_RANGE / cache.geometry.bin_size))
     centres = kmeans(azimuth_descriptors(cache.power[scans, az], vlad_fft(name), near), k, seed)
     path.parent.mkdir(parents=True, exist_ok=True)
-    np.save(path.with_suffix('.tmp.npy'), centres)
-    path.with_suffix('.tmp.npy').replace(path)
+    write_atomic(path, lambda tmp: np.save(tmp, centres))
     return centres
 
 # %% ../nbs/17_baselines.ipynb #6e56ba3d

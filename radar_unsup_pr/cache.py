@@ -201,7 +201,7 @@ def _decode_all(self:ForayCache, fh, progress:bool, workers:int|None) -> tuple[n
 # %% ../nbs/09_cache.ipynb #febaed26
 @patch
 def _write(self:ForayCache, tmp:Path, progress:bool, workers:int|None):
-    "Write the cache's files into the folder `tmp`; a `RadarError` when every scan is corrupt."
+    "Write the cache's files into the folder `tmp`; a `RadarError` when every scan is corrupt (`_open` warns of some)."
     N, A, R = len(self.timestamps), self.geometry.n_azimuths, self.geometry.n_bins
     with open(tmp/'power.npy', 'wb') as fh:
         np.lib.format.write_array_header_1_0(fh, dict(descr='|u1', fortran_order=False, shape=(N, A, R)))
@@ -211,10 +211,9 @@ def _write(self:ForayCache, tmp:Path, progress:bool, workers:int|None):
     np.save(tmp/'ok.npy', ok)
     np.save(tmp/'timestamps.npy', self.timestamps)
     meta = dict(foray=str(self.foray.path), n=N, n_azimuths=A, n_bins=R, bin_size=self.geometry.bin_size,
-                max_range=self.geometry.max_range, skipped=int((~ok).sum()))
+                max_range=self.geometry.max_range, skipped=int((~ok).sum()),
+                first_error=errors[min(errors)] if errors else None)
     (tmp/'meta.json').write_text(json.dumps(meta, indent=1))
-    if errors: warnings.warn(f"{self.foray.path}: skipped {len(errors)} corrupt scan(s) of {N} while "
-                             f"caching; first: {errors[min(errors)]}")
 
 # %% ../nbs/09_cache.ipynb #e9d43581
 def _pid_alive(pid:int) -> bool:
@@ -296,6 +295,9 @@ def _open(self:ForayCache):
     if self.power.shape != want:
         raise RadarError(f"{self.path}: cache has shape {self.power.shape}, expected {want}; "
                          f"delete the folder to rebuild it")
+    if (skipped := int((~self.ok).sum())):                # on every opening, not only the first build
+        warnings.warn(f"{self.foray.path}: skipped {skipped} corrupt scan(s) of {len(self.ok)} while caching; "
+                      f"first: {self.meta.get('first_error') or 'see the scans'}")
     self.projector = self.geometry.projector()
     self._grids = {}
 

@@ -5,11 +5,14 @@
 # %% ../nbs/00_core.ipynb #4fa31880
 from __future__ import annotations
 from pathlib import Path
-import os, sys
+import os, re, sys, shutil, tempfile
+from contextlib import contextmanager
 from fastcore.script import call_parse, anno_parser
 
 # %% auto #0
-__all__ = ['RadarError', 'shared_data', 'cli', 'underscored', 'run_command', 'command_help']
+__all__ = ['RadarError', 'shared_data', 'cli', 'underscored', 'run_command', 'command_help', 'error_line', 'command_errors',
+           'temp_path', 'is_temp', 'write_atomic', 'same_path', 'check_name', 'check_writable', 'check_out',
+           'lock_holder', 'lock_name', 'locked', 'remove_ours']
 
 # %% ../nbs/00_core.ipynb #d5ae5d9e
 class RadarError(ValueError):
@@ -51,3 +54,155 @@ def run_command(f, prog:str, argv:list|None=None):
 def command_help(f, prog:str) -> str:
     "The `--help` of the `cli` command `f`, as `prog` prints it, with its words on one line at any terminal width."
     return ' '.join(anno_parser(f, prog).format_help().split())
+
+# %% ../nbs/00_core.ipynb #9aa2d051
+def error_line(e:Exception) -> str:
+    "The one-line message of a `RadarError` or of an `OSError` (with the file it names)."
+    if isinstance(e, OSError) and not isinstance(e, RadarError):
+        where = f"{e.filename}: " if e.filename is not None else ''
+        return f"{where}{e.strerror or e}"
+    return ' '.join(str(e).split('\n'))
+
+# %% ../nbs/00_core.ipynb #3f6c5344
+@contextmanager
+def command_errors(prog:str): # the command, as its messages name it
+    "Run the block; a `RadarError` or `OSError` in it is printed as `prog: error: ...` and exits with status 2."
+    try: yield
+    except (RadarError, OSError, OverflowError) as e:
+        print(f"{prog}: error: {error_line(e)}", file=sys.stderr)
+        sys.exit(2)
+
+# %% ../nbs/00_core.ipynb #e5a78193
+def temp_path(path:str|Path) -> Path:
+    "The temporary name beside `path` that this process writes before renaming it into place."
+    path = Path(path)
+    return path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
+
+# %% ../nbs/00_core.ipynb #827e7fc3
+def is_temp(name:str) -> bool:
+    "Whether the file name `name` is a temporary name of `temp_path` (of any process)."
+    return re.fullmatch(r'\..*\.tmp\d+(\.[^.]*)?', name) is not None
+
+# %% ../nbs/00_core.ipynb #39c516b1
+def write_atomic(path:str|Path, # the file (or folder) to write
+                 write,         # called with the temporary path to write to
+                ) -> Path:
+    "`write(tmp)`, then `tmp` renamed to `path`; on failure `tmp` is removed and a disk error is a `RadarError`."
+    path = Path(path)
+    tmp = temp_path(path)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException as e:
+        if tmp.is_dir() and not tmp.is_symlink(): shutil.rmtree(tmp, ignore_errors=True)
+        else: tmp.unlink(missing_ok=True)
+        if isinstance(e, OSError): raise RadarError(f"{path}: cannot be written ({e.strerror or e})") from None
+        raise
+    return path
+
+# %% ../nbs/00_core.ipynb #528e6db2
+def same_path(a:str|Path, b:str|Path) -> bool:
+    "Whether `a` and `b` name the same file or folder (relative or absolute, through `.` and `..`)."
+    return Path(a).resolve() == Path(b).resolve()
+
+# %% ../nbs/00_core.ipynb #6257eef7
+def check_name(path:Path, flag:str='--out'):
+    "A `RadarError` if a name in `path` is longer than a file system allows (255 bytes)."
+    long = [p for p in Path(path).parts if len(os.fsencode(p)) > 255]
+    if long: raise RadarError(f"{path}: the name {long[0][:24]}... is longer than 255 bytes; choose a shorter {flag}")
+
+# %% ../nbs/00_core.ipynb #e6e4d6f5
+def check_writable(out:Path, # a file or folder to be written
+                   flag:str='--out', # how the command names it
+                  ):
+    "A `RadarError` unless `out` can be created or replaced: tried with a temporary file where it would go."
+    probe = next((p for p in (out, *out.parents) if p.exists()), Path('.'))
+    if probe == out and not out.is_dir(): probe = out.parent
+    if not probe.is_dir(): raise RadarError(f"{out}: cannot be written ({probe} is a file, not a folder)")
+    try:
+        fd, name = tempfile.mkstemp(prefix='.rupr-probe-', dir=probe)
+        os.close(fd)
+        os.unlink(name)
+    except OSError as e: raise RadarError(f"{out}: cannot be written in {probe} ({e.strerror or e})") from None
+
+# %% ../nbs/00_core.ipynb #73b63ccf
+def check_out(out:str|Path,      # the output asked for
+              folder:bool=True,  # a folder (else a file)
+              ours=None,         # `ours(out)`: whether an existing `out` is one the command wrote (None: an empty folder)
+              inputs=(),         # the command's inputs (paths): none of them may be the output
+              force:bool|None=False, # accept an existing `out` the command did not write (None: it has no --force)
+              flag:str='--out',  # how the command names the output, for the messages
+              kind:str='one this command wrote', # what `ours` recognises, for the messages
+             ) -> Path:
+    "`out`, if the command may write it (the output rule, checked before any work); else a `RadarError`."
+    out = Path(out)
+    check_name(out, flag)
+    for i in inputs:
+        if i is not None and same_path(out, i):
+            raise RadarError(f"{out}: is an input of this command ({i}); choose another {flag}")
+    what = 'folder' if folder else 'file'
+    if out.exists():
+        if out.is_dir() != folder: raise RadarError(f"{out}: exists and is not a {what}; choose another {flag}")
+        mine = ours(out) if ours else folder and not any(out.iterdir())
+        if not mine and not force:
+            held = f" (it holds {', '.join(sorted(p.name for p in out.iterdir())[:5])})" if folder else ''
+            hint = '' if force is None else ' or pass --force (only what the command writes is then replaced)'
+            raise RadarError(f"{out}: an existing {what} that is not {kind}{held}; choose another {flag}{hint}")
+    elif not folder and not out.parent.is_dir():
+        raise RadarError(f"{out}: its folder {out.parent} does not exist")
+    check_writable(out, flag)
+    return out
+
+# %% ../nbs/00_core.ipynb #11f64937
+def lock_holder(lock:Path) -> int|None: # the pid in the lock file; None: unreadable, or a dead process's
+    "The live process holding `lock`, if any."
+    try: pid = int(lock.read_text().strip())
+    except (OSError, ValueError): return None
+    try: os.kill(pid, 0)
+    except ProcessLookupError: return None
+    except PermissionError: pass               # alive, someone else's
+    except OverflowError: return None
+    return pid
+
+# %% ../nbs/00_core.ipynb #0fa847ce
+def lock_name(what:str) -> str: return f'.{what}.lock'   # the lock file of the command `what`
+
+# %% ../nbs/00_core.ipynb #242631b7
+@contextmanager
+def locked(out:Path,                      # the folder to write into (it exists)
+           what:str='rupr_evaluate',      # who locks, for the lock's name and the message
+          ):
+    "Hold `out`'s lock file while the block runs; a `RadarError` naming the holder while another process does."
+    lock = out/lock_name(what)
+    if lock.is_dir() or lock.is_symlink(): raise RadarError(f"{lock}: the lock is not a file; remove it")
+    for _ in range(3):
+        try: fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            pid = lock_holder(lock)
+            if pid is not None: raise RadarError(f"{out}: another {what} (pid {pid}) is writing here; wait for it "
+                                                 f"or choose another --out (remove {lock.name} if that is wrong)")
+            lock.unlink(missing_ok=True)       # a dead process's lock: taken over
+            continue
+        os.write(fd, str(os.getpid()).encode())
+        os.close(fd)
+        break
+    else: raise RadarError(f"{out}: cannot take the lock {lock.name}")
+    try: yield out
+    finally:
+        if lock_holder(lock) == os.getpid(): lock.unlink(missing_ok=True)
+
+# %% ../nbs/00_core.ipynb #4af0b925
+def remove_ours(folder:Path, # a folder a command wrote (into)
+                ours,        # `ours(relative_path)`: whether the command wrote that file
+               ) -> list:    # the files left (relative paths): not the command's
+    "Remove the files under `folder` that `ours` names, then the folders left empty; the others stay."
+    left = []
+    if not folder.is_dir(): return left
+    for p in sorted(folder.rglob('*'), key=lambda p: -len(p.parts)):
+        rel = p.relative_to(folder)
+        if p.is_dir() and not p.is_symlink():
+            if not any(p.iterdir()): p.rmdir()
+        elif ours(rel): p.unlink()
+        else: left.append(rel)
+    if not any(folder.iterdir()): folder.rmdir()
+    return sorted(left)

@@ -96,7 +96,9 @@ class PlaceDatabase:
 @patch(cls_method=True)
 def from_embeddings(cls:PlaceDatabase, e:Embeddings, **kw):
     "A database of `e`'s places (`kw`: the other `PlaceDatabase` arguments)."
-    return cls(e.emb, e.timestamps, e.xy, e.foray, e.checkpoint, **kw)
+    db = cls(e.emb, e.timestamps, e.xy, e.foray, e.checkpoint, **kw)
+    db.e.key = e.key          # what they were made from, saved with them (`localise.check_map` reads it)
+    return db
 
 # %% ../nbs/16_database.ipynb #bb458472
 @patch(as_prop=True)
@@ -177,7 +179,9 @@ def load(cls:PlaceDatabase, folder:str|Path, # a folder written by `save`
     folder = Path(folder)
     if not (folder/'database.json').is_file():
         raise RadarError(f"{folder}: no database.json: not a saved PlaceDatabase")
-    meta = json.loads((folder/'database.json').read_text())
+    try: meta = json.loads((folder/'database.json').read_text())
+    except ValueError as e: raise RadarError(f"{folder/'database.json'}: not JSON ({e})") from None
+    if not isinstance(meta, dict): raise RadarError(f"{folder/'database.json'}: not a database's description")
     geometry = None
     if model is not None and not isinstance(model, torch.nn.Module): model, geometry, _ = load_model(model)
     backend, saved = kw.pop('backend', meta.get('backend', 'auto')), meta.get('index')

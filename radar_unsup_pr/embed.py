@@ -10,7 +10,7 @@ import hashlib, json, os, sys, warnings
 import numpy as np
 import torch
 from tqdm import tqdm
-from .core import RadarError
+from .core import RadarError, write_atomic
 from .radar import RadarScan
 from .cache import ForayCache, ImageGeometry, resample_scan
 from .model import load_encoder
@@ -63,11 +63,9 @@ def save_embeddings(path:str|Path, # the `.npz` to write (folders are created)
     "Write `e` as one uncompressed `.npz`, atomically (a temporary file of this process's own, then renamed)."
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp.npz")
-    np.savez(tmp, emb=e.emb, timestamps=e.timestamps, xy=e.xy, index=e.index, foray=np.array(e.foray),
-             checkpoint=np.array(e.checkpoint), key=np.array(json.dumps(e.key)))
-    tmp.replace(path)
-    return path
+    return write_atomic(path, lambda tmp: np.savez(tmp, emb=e.emb, timestamps=e.timestamps, xy=e.xy, index=e.index,
+                                                   foray=np.array(e.foray), checkpoint=np.array(e.checkpoint),
+                                                   key=np.array(json.dumps(e.key))))
 
 # %% ../nbs/14_embed.ipynb #bc35236a
 def load_embeddings(path:str|Path) -> Embeddings:
@@ -80,7 +78,9 @@ def load_embeddings(path:str|Path) -> Embeddings:
     missing = {'emb', 'timestamps', 'xy'} - set(d)
     if missing: raise RadarError(f"{path}: missing field(s) {sorted(missing)}")
     names = str(d.get('foray', '')), str(d.get('checkpoint', ''))
-    key = json.loads(str(d['key'])) if 'key' in d else None
+    try: key = json.loads(str(d['key'])) if 'key' in d else None
+    except ValueError: key = 'unreadable'
+    if key is not None and not isinstance(key, dict): raise RadarError(f"{path}: its 'key' is not a content key")
     try: return Embeddings(d['emb'], d['timestamps'], d['xy'], *names, d.get('index'), key)
     except RadarError as ex: raise RadarError(f"{path}: {str(ex).split(': ', 1)[-1]}") from None
 
@@ -156,13 +156,13 @@ def foray_positions(foray,             # a `Foray`
         return np.full((len(foray), 2), np.nan)
 
 # %% ../nbs/14_embed.ipynb #1917ae76
-_DIGESTS = {}   # (path, size, mtime) -> sha256: a checkpoint is hashed once per process
+_DIGESTS = {}   # (path, size, mtime, ctime) -> sha256: a file is hashed once per process while unchanged
 
 def file_digest(path:str|Path) -> str:
-    "The SHA-256 of the file's bytes (hex), remembered while its size and modification time stay."
+    "The SHA-256 of the file's bytes (hex), remembered while it is not written again."
     path = Path(path).resolve()
     st = path.stat()
-    k = (str(path), st.st_size, st.st_mtime_ns)
+    k = (str(path), st.st_size, st.st_mtime_ns, st.st_ctime_ns)   # a write changes ctime, which no one sets back
     if k not in _DIGESTS:
         h = hashlib.sha256()
         with open(path, 'rb') as f:
@@ -201,12 +201,13 @@ def _stat(p:Path) -> list: # [name, size, mtime in ns]
     return [p.name, st.st_size, st.st_mtime_ns]
 
 # %% ../nbs/14_embed.ipynb #b39d91a6
-def foray_fingerprint(foray) -> dict: # {'scans': sha256, 'n': scans, 'poses': [source, name, size, mtime] or None}
-    "What a foray's embeddings depend on: its scan list and files (sizes, times), and its pose file."
-    h = hashlib.sha256(json.dumps(_stat(foray.listing)).encode())
+def foray_fingerprint(foray) -> dict: # {'scans': sha256, 'n': scans, 'poses': [source, name, sha256] or None}
+    "What a foray's embeddings depend on: its scan list and pose file (by content), its scan files (sizes, times)."
+    h = hashlib.sha256(file_digest(foray.listing).encode())
     for p in foray.files: h.update(json.dumps(_stat(p)).encode())
     src = pose_source(foray)
-    return dict(scans=h.hexdigest(), n=len(foray), poses=None if src is None else [src[0], *_stat(src[1])])
+    return dict(scans=h.hexdigest(), n=len(foray), poses=None if src is None else [src[0], src[1].name,
+                                                                                    file_digest(src[1])])
 
 # %% ../nbs/14_embed.ipynb #e328c892
 def embedding_key(checkpoint,  # a checkpoint file or run folder, a `torch.nn.Module`, or a name ('baseline:...')

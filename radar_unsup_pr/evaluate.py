@@ -4,15 +4,16 @@
 
 # %% ../nbs/19_evaluate.ipynb #588c7c2a
 from __future__ import annotations
-import math, os, re, sys, warnings
-from contextlib import contextmanager
+import json, math, os, re, sys, warnings
 from pathlib import Path
 import numpy as np
 from fastcore.meta import delegates
 from fastcore.script import Param
-from .core import RadarError, cli, run_command
+from .core import (RadarError, cli, run_command, check_out, locked, lock_name, is_temp,
+                                 command_errors, write_atomic)
 from .forays import Foray, check_same_sensor
 from .cache import ImageGeometry
+from .model import check_device
 from .embed import (Embeddings, embed_foray, load_model, save_embeddings, saved_embeddings,
                                   embedding_key, model_digest, file_digest)
 from .metrics import (place_metrics, recall_at_n, UndefinedRecallWarning, PRCurve, jsonable, numeric_keys,
@@ -23,9 +24,10 @@ from .localise import (sequence_report, sequence_markdown, score_matrix, plot_se
                                      nearest_places, travel_directions, travelled)
 
 # %% auto #0
-__all__ = ['CONDITION_COLUMNS', 'REPORTS', 'percent', 'metric_rows', 'metrics_markdown', 'metrics_title', 'write_figures',
-           'evaluate_embeddings', 'embeddings_file', 'foray_embeddings', 'collect_results', 'check_out', 'make_out',
-           'lock_holder', 'locked', 'check_positions', 'baseline_geometry', 'direction_masks', 'recall_by_direction',
+__all__ = ['EVAL_MANIFEST', 'EVAL_FILES', 'CONDITION_COLUMNS', 'REPORTS', 'percent', 'metric_rows', 'metrics_markdown',
+           'metrics_title', 'write_figures', 'evaluate_embeddings', 'embeddings_file', 'foray_embeddings',
+           'collect_results', 'is_evaluation', 'check_eval_out', 'make_out', 'check_positions', 'check_evaluation',
+           'loop_closure_exclusion', 'baseline_geometry', 'direction_masks', 'recall_by_direction',
            'add_sequence_results', 'score_pair', 'score_forays', 'evaluation_markdown', 'evaluate_forays', 'base_row',
            'pair_row', 'protocol_summary', 'condition_summary', 'table_markdown', 'summary_markdown',
            'write_protocol_results', 'protocol_forays', 'evaluate_protocol', 'flags_protocol', 'flags_geometry',
@@ -153,15 +155,30 @@ def collect_results(runs:dict, # {variant: an evaluation folder or its metrics.j
     return table
 
 # %% ../nbs/19_evaluate.ipynb #6605bafd
-def check_out(out:str|Path, # the output folder asked for
-             ) -> Path:
-    "`out`, if it is (or can become) a folder this process may write; else a `RadarError`, before any work."
-    out = Path(out)
-    if out.exists() and not out.is_dir(): raise RadarError(f"{out}: exists and is not a folder; choose another --out")
-    probe = next(p for p in (out, *out.parents) if p.exists())
-    if not probe.is_dir(): raise RadarError(f"{out}: cannot be written ({probe} is a file, not a folder)")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise RadarError(f"{out}: cannot be written (no write permission in {probe})")
+EVAL_MANIFEST = '.rupr_evaluate.json'   # marks a folder rupr_evaluate wrote
+EVAL_FILES = {'metrics.json', 'metrics.md', 'pr_curve.npz', 'embeddings', EVAL_MANIFEST, lock_name('rupr_evaluate'),
+              *(f'{n}.{s}' for n in ('matrices', 'pr_curve', 'recall_at_n', 'sequence_matches') for s in ('png', 'pdf'))}
+
+def is_evaluation(out:Path) -> bool:
+    "Whether the folder `out` was written by `rupr_evaluate` (its manifest, or only its files and its metrics)."
+    if (out/EVAL_MANIFEST).is_file(): return True
+    names = {p.name for p in out.iterdir()}
+    if not names <= EVAL_FILES | {n for n in names if is_temp(n)}: return False
+    try: return not (out/'metrics.json').exists() or 'evaluated' in load_metrics(out/'metrics.json')
+    except (RadarError, OSError, ValueError, KeyError): return False
+
+# %% ../nbs/19_evaluate.ipynb #b95684f1
+def check_eval_out(out:str|Path,        # the output folder asked for
+                   inputs=(),           # the evaluation's inputs (forays, checkpoint, embeddings)
+                   force:bool=False,    # write into a folder rupr_evaluate did not write
+                  ) -> Path:
+    "The output rule for an evaluation folder; with `force` in a foreign folder, none of its files is replaced."
+    out = check_out(out, ours=is_evaluation, inputs=inputs, force=force,
+                    kind='an evaluation folder of rupr_evaluate')
+    if force and out.is_dir() and not is_evaluation(out):
+        clash = sorted(p.name for p in out.iterdir() if p.name in EVAL_FILES)
+        if clash: raise RadarError(f"{out}: --force writes beside a user's files but replaces none of them, and "
+                                   f"{', '.join(clash)} would be; move them or choose another --out")
     return out
 
 # %% ../nbs/19_evaluate.ipynb #fd4e2d22
@@ -170,39 +187,6 @@ def make_out(out:Path) -> Path:
     try: out.mkdir(parents=True, exist_ok=True)
     except OSError as e: raise RadarError(f"{out}: cannot be written ({e.strerror or e})") from None
     return out
-
-# %% ../nbs/19_evaluate.ipynb #dc6deb1f
-def lock_holder(lock:Path) -> int|None: # the pid in the lock file; None: unreadable, or a dead process's
-    "The live process holding `lock`, if any."
-    try: pid = int(lock.read_text().strip())
-    except (OSError, ValueError): return None
-    try: os.kill(pid, 0)
-    except ProcessLookupError: return None
-    except PermissionError: pass               # alive, someone else's
-    return pid
-
-# %% ../nbs/19_evaluate.ipynb #36f28c1a
-@contextmanager
-def locked(out:Path,                      # the folder to write into (it exists)
-           what:str='rupr_evaluate',      # who locks, for the lock's name and the message
-          ):
-    "Hold `out`'s lock file while the block runs; a `RadarError` naming the holder while another process does."
-    lock = out/f'.{what}.lock'
-    for _ in range(3):
-        try: fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
-        except FileExistsError:
-            pid = lock_holder(lock)
-            if pid is not None: raise RadarError(f"{out}: another {what} (pid {pid}) is writing here; wait for it "
-                                                 f"or choose another --out (remove {lock.name} if that is wrong)")
-            lock.unlink(missing_ok=True)       # a dead process's lock: taken over
-            continue
-        os.write(fd, str(os.getpid()).encode())
-        os.close(fd)
-        break
-    else: raise RadarError(f"{out}: cannot take the lock {lock.name}")
-    try: yield out
-    finally:
-        if lock_holder(lock) == os.getpid(): lock.unlink(missing_ok=True)
 
 # %% ../nbs/19_evaluate.ipynb #100c1bc5
 def check_positions(map_foray:Foray, query_foray:Foray):
@@ -214,6 +198,34 @@ def check_positions(map_foray:Foray, query_foray:Foray):
                              f"({Path(f.poses.source).name}), a frame no other foray shares; it lacks gps/ins.csv "
                              "(or gps/gps.csv) to be compared with another foray (loop closure within it: "
                              "--query the same as --map)")
+
+# %% ../nbs/19_evaluate.ipynb #9930d8ba
+def check_evaluation(exclude_s:float|None=None,   # loop-closure seconds
+                     seq:int|None=None,           # sequence length
+                     match_precision:float=0.8,   # precision of the match matrix figure
+                     device:str|None=None,        # the torch device asked for
+                     embeddings:str|Path|None=None, # the folder of saved embeddings
+                     weights:str|Path|None=None,  # the ImageNet weights file
+                    ):
+    "A `RadarError` for an evaluation setting out of range, before any work."
+    if exclude_s is not None and not (math.isfinite(exclude_s) and exclude_s >= 0):
+        raise RadarError(f"--exclude_s must be a number of seconds >= 0, got {exclude_s}")
+    if seq is not None and (isinstance(seq, bool) or not isinstance(seq, int) or seq < 1):
+        raise RadarError(f"--seq must be a number of scans >= 1, got {seq}")
+    if not (isinstance(match_precision, (int, float)) and 0 < match_precision <= 1):
+        raise RadarError(f"--match_precision must be a precision in (0, 1], got {match_precision}")
+    if embeddings is not None and Path(embeddings).exists() and not Path(embeddings).is_dir():
+        raise RadarError(f"{embeddings}: --embeddings is a folder of saved embeddings, not a file")
+    if weights is not None and not Path(weights).is_file(): raise RadarError(f"{weights}: no such weights file")
+    check_device(device)
+
+# %% ../nbs/19_evaluate.ipynb #5fc9ef5d
+def loop_closure_exclusion(map_foray:Foray, query_foray:Foray, # the evaluation's forays
+                           exclude_s:float|None=None,          # the seconds asked for (None: the default)
+                          ) -> float|None:                     # None: two forays, nothing excluded
+    "The time exclusion of an evaluation: `exclude_s`, else `LOOP_CLOSURE_S` when the query is the map (loop closure)."
+    if exclude_s is not None: return exclude_s
+    return LOOP_CLOSURE_S if map_foray.path.resolve() == query_foray.path.resolve() else None
 
 # %% ../nbs/19_evaluate.ipynb #ddbfb6c1
 def baseline_geometry(checkpoint=None,                # a checkpoint whose geometry the baseline should use
@@ -242,7 +254,8 @@ def recall_by_direction(query, db, query_foray:Foray, map_foray:Foray, # the emb
             continue
         with warnings.catch_warnings():
             warnings.simplefilter('ignore')
-            r = recall_at_n(query.emb[m], db.emb, query.xy[m], db.xy, (1,), protocol, metric=metric)
+            r = recall_at_n(query.emb[m], db.emb, query.xy[m], db.xy, (1,), protocol, metric=metric,
+                            query_t=query.timestamps[m], db_t=db.timestamps)   # for loop closure's exclusion
         out[part], out[f'n_{part}'] = float(r[1]), int(r.n_queries)
     return out
 
@@ -321,10 +334,14 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
                     seq:int|None=None,              # also sequences of this many scans (`add_sequence_results`)
                     match_precision:float=0.8,      # precision of the ball-search match matrix (Fig. 2c)
                     figures:bool=True,              # draw the figures
+                    force:bool=False,               # write into a folder rupr_evaluate did not write
                     **kwargs,                       # `foray_embeddings`: checkpoint or baseline, folder (default
                    ) -> dict:                       # OUT/embeddings), geometry (of baselines), device...
     "What `rupr_evaluate` does; raises `RadarError` on bad input, before anything is created."
-    out, mp, qp = check_out(out), Foray(map), Foray(query)
+    check_evaluation(protocol.exclude_s, seq, match_precision, kwargs.get('device'), kwargs.get('folder'),
+                     kwargs.get('weights'))
+    out = check_eval_out(out, [map, query, kwargs.get('checkpoint'), kwargs.get('folder')], force)
+    mp, qp = Foray(map), Foray(query)
     check_same_sensor(mp, qp)   # map and query from one sensor preset
     check_positions(mp, qp)     # readable, and in one frame
     same = mp.path.resolve() == qp.path.resolve()
@@ -338,6 +355,7 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
     new = not out.exists()
     try:
         with locked(make_out(out)):
+            write_atomic(out/EVAL_MANIFEST, lambda t: t.write_text(json.dumps(dict(written_by='rupr_evaluate'))))
             for f in ('metrics.json', 'metrics.md'): (out/f).unlink(missing_ok=True)  # none left from before
             db = foray_embeddings(mp, map_foray=mp, **ekw)
             q = db if same else foray_embeddings(qp, map_foray=mp, **ekw)
@@ -463,11 +481,12 @@ def evaluate_protocol(protocol:str|Protocol, # a preset's name (`protocols.PROTO
                       checkpoint=None, baseline:str|None=None, # what is evaluated
                       figures:bool=False,    # draw each pair's figures
                       boot:Bootstrap=Bootstrap(), # the intervals' resamples and seed
+                      force:bool=False,      # write into a folder rupr_evaluate did not write
                       **ekw,                 # `foray_embeddings` arguments (weights, geometry, batch_size, ...)
                      ) -> dict:              # the summary, as summary.json holds it
     "Every pair of a published protocol found under `data`, scored, tabled and summarised."
     p = protocol_named(protocol) if isinstance(protocol, str) else protocol
-    out, (pairs, missing) = check_out(out), protocol_forays(data, p)
+    out, (pairs, missing) = check_eval_out(out, [data, checkpoint], force), protocol_forays(data, p)
     if baseline is not None: check_baseline(baseline)
     elif checkpoint is not None: model_digest(checkpoint)
     else: raise RadarError('give a checkpoint or a baseline to evaluate')
@@ -513,11 +532,12 @@ def report_protocol(p:Protocol, data:str|None, out:str, # the protocol, the data
                     checkpoint, baseline,          # what is evaluated
                     named:str|None,                # --protocol as given (None: --data without it, refused)
                     caught:list,                   # the warnings caught so far (printed here)
+                    force:bool=False,              # write into a folder rupr_evaluate did not write
                     **ekw) -> None:                # `foray_embeddings` arguments
     "`rupr_evaluate --protocol NAME --data DIR`: every pair found scored, the forays missing said, the summary printed."
     if data is None: raise RadarError('give --map and --query (or --data with --protocol)')
     if named is None: raise RadarError('--data needs --protocol (which forays and pairs to score)')
-    s = evaluate_protocol(p, data, out, checkpoint, baseline, **ekw)
+    s = evaluate_protocol(p, data, out, checkpoint, baseline, force=force, **ekw)
     if s['missing']:
         n = len(SPLITS[p.name].forays)
         print(f"rupr_evaluate: warning: {len(s['missing'])} of the protocol's {n} named forays are not under {data}: "
@@ -550,22 +570,20 @@ def rupr_evaluate(map:Param('the map (database) foray folder (or give --data)', 
                   figures:bool=True,        # draw the figures (--no-figures: metrics only)
                   seq:int=None,             # also match sequences of SEQ scans: single scans beside them, per direction
                   quiet:bool=False,         # no progress bars
+                  force:bool=False,         # write into a folder rupr_evaluate did not write (replacing none of its files)
                  ):
     "Place-recognition metrics and figures of a checkpoint or a baseline: a query foray against a map foray."
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter('always', UndefinedRecallWarning)
-        try:
-            if checkpoint is None and baseline is None: raise RadarError('give --checkpoint or --baseline')
+        with command_errors('rupr_evaluate'):
+            if (checkpoint is None) == (baseline is None): raise RadarError('give --checkpoint or --baseline (one)')
             p = flags_protocol(protocol, radius, pos_radius, neg_radius, exclude_s)
             ekw = dict(weights=weights, geometry=flags_geometry(cart_width, cart_resolution), batch_size=batch_size,
                        device=device, cache_dir=cache_dir, progress=not quiet)
             if data is not None or map is None or query is None:
-                return report_protocol(p, data, out, checkpoint, baseline, protocol, caught, **ekw)
-            res = evaluate_forays(map, query, out, p, seq, match_precision, figures, checkpoint=checkpoint,
+                return report_protocol(p, data, out, checkpoint, baseline, protocol, caught, force, **ekw)
+            res = evaluate_forays(map, query, out, p, seq, match_precision, figures, force, checkpoint=checkpoint,
                                   baseline=baseline, folder=embeddings, **ekw)
-        except RadarError as e:
-            print(f"rupr_evaluate: error: {e}", file=sys.stderr)
-            sys.exit(2)
     for w in caught: print(f"rupr_evaluate: warning: {w.message}", file=sys.stderr)
     print(evaluation_markdown(res))   # this run's results, whatever another process wrote since
 

@@ -10,17 +10,17 @@ import hashlib, json, sys, warnings, zipfile
 import numpy as np
 import torch
 from fastcore.basics import patch
-from .core import RadarError, cli, run_command
+from .core import RadarError, cli, run_command, check_out, write_atomic, command_errors
 from .radar import RadarScan
 from .cache import ImageGeometry
-from .model import encoder_checkpoint, load_encoder
-from .train import make_config, save_atomic, config_encoder
+from .model import encoder_checkpoint, load_encoder, save_checkpoint_file
+from .train import make_config, config_encoder
 
 # %% auto #0
 __all__ = ['META_KEY', 'random_run', 'export_metadata', 'example_images', 'export_onnx', 'export_torchscript', 'export_format',
-           'read_export_metadata', 'ExportedEncoder', 'embed_exported', 'calibration_images', 'calibration_reader',
-           'quantize_onnx', 'export_int8', 'embedding_cosines', 'is_exported', 'ExportedModule', 'export_run',
-           'rupr_export', 'main']
+           'read_export_metadata', 'is_export', 'ExportedEncoder', 'embed_exported', 'calibration_images',
+           'calibration_reader', 'quantize_onnx', 'export_int8', 'embedding_cosines', 'is_exported', 'ExportedModule',
+           'export_run', 'rupr_export', 'main']
 
 # %% ../nbs/13a_export.ipynb #7fdedeab
 def random_run(out:str|Path,        # the run folder to create
@@ -37,7 +37,7 @@ def random_run(out:str|Path,        # the run folder to create
         m.norm.running_mean.normal_(0, 0.1)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    save_atomic(encoder_checkpoint(m, cfg.geometry, config=asdict(cfg)), out/'checkpoint.pt')
+    save_checkpoint_file(encoder_checkpoint(m, cfg.geometry, config=asdict(cfg)), out/'checkpoint.pt')
     return out
 
 # %% ../nbs/13a_export.ipynb #e4225e6b
@@ -121,6 +121,12 @@ def read_export_metadata(path:str|Path) -> dict:
     except Exception as e: raise RadarError(f"{path}: not an ONNX or TorchScript encoder ({e})") from None
     if not text: raise RadarError(f"{path}: no {META_KEY} metadata (not written by rupr_export)")
     return json.loads(text)
+
+# %% ../nbs/13a_export.ipynb #4cd0b1f2
+def is_export(path:Path) -> bool:
+    "Whether the file `path` is an encoder `rupr_export` wrote (it holds the metadata)."
+    try: return bool(read_export_metadata(path))
+    except RadarError: return False
 
 # %% ../nbs/13a_export.ipynb #d347baab
 class ExportedEncoder:
@@ -219,23 +225,27 @@ def export_int8(run:str|Path,          # a run folder or checkpoint (from `rupr_
                 calibration,           # a foray folder (or a `Foray`) whose scans calibrate the activations
                 scans:int=32,          # calibration scans, spread over the foray
                 min_cosine:float=0.9,  # the lowest cosine to PyTorch's embedding accepted on those scans (a sanity check)
+                force:bool=False,      # replace an existing file that is not an export
                ) -> Path:
     "Export a trained encoder as an int8 ONNX file calibrated on a foray's scans, checked against PyTorch."
     import tempfile
     from radar_unsup_pr.forays import Foray
+    out = check_out(out, folder=False, ours=is_export, inputs=[run, Path(run)/'checkpoint.pt'], force=force,
+                    kind='an encoder rupr_export wrote')
     foray = calibration if hasattr(calibration, 'timestamps') else Foray(calibration)
     model, geometry = load_encoder(run, 'cpu')
     images = calibration_images(foray, geometry, scans)
     meta = dict(export_metadata(geometry, model.dim, str(run)), precision='int8',
                 calibration=dict(foray=str(foray.path), scans=len(images), method='minmax, per-channel weights'))
-    with tempfile.TemporaryDirectory() as d:
-        quantize_onnx(export_onnx(model, f'{d}/float.onnx', meta), out, images, meta)
     with torch.no_grad(): ref = model(torch.from_numpy(images)).numpy()
-    cos = embedding_cosines(ExportedEncoder(out)(images), ref)
-    if not cos.min() >= min_cosine:
-        raise RadarError(f"{out}: the int8 encoder's embeddings of {foray.path}'s scans are within cosine "
-                         f"{cos.min():.4f} of PyTorch's, below {min_cosine}")
-    return Path(out)
+    def write(tmp):
+        with tempfile.TemporaryDirectory() as d:
+            quantize_onnx(export_onnx(model, f'{d}/float.onnx', meta), tmp, images, meta)
+        cos = embedding_cosines(ExportedEncoder(tmp)(images), ref)
+        if not cos.min() >= min_cosine:
+            raise RadarError(f"{out}: the int8 encoder's embeddings of {foray.path}'s scans are within cosine "
+                             f"{cos.min():.4f} of PyTorch's, below {min_cosine}")
+    return write_atomic(out, write)      # a failed export leaves no file
 
 # %% ../nbs/13a_export.ipynb #33d8d446
 def embedding_cosines(a:np.ndarray, b:np.ndarray) -> np.ndarray: # (n,) cosine of each row of a to b's
@@ -273,18 +283,22 @@ def export_run(run:str|Path,         # a run folder or checkpoint (from `rupr_tr
                out:str|Path,         # the file to write
                format:str='onnx',    # 'onnx' or 'torchscript'
                tolerance:float=1e-5, # largest embedding difference from PyTorch accepted
+               force:bool=False,     # replace an existing file that is not an export
               ) -> Path:
     "Export a trained encoder, then check that the file gives PyTorch's embeddings within `tolerance`."
     if format not in ('onnx', 'torchscript'):
         raise RadarError(f"--format: {format!r}; use 'onnx' or 'torchscript'")
+    out = check_out(out, folder=False, ours=is_export, inputs=[run, Path(run)/'checkpoint.pt'], force=force,
+                    kind='an encoder rupr_export wrote')
     model, geometry = load_encoder(run, 'cpu')
     meta = export_metadata(geometry, model.dim, str(run))
-    (export_onnx if format == 'onnx' else export_torchscript)(model, out, meta)
-    x = example_images(meta, 3, seed=1)
-    with torch.no_grad(): err = float(np.abs(ExportedEncoder(out)(x.numpy()) - model(x).numpy()).max())
-    if not err <= tolerance:
-        raise RadarError(f"{out}: the exported encoder differs from PyTorch's by {err:.2g} > {tolerance}")
-    return Path(out)
+    def write(tmp):
+        (export_onnx if format == 'onnx' else export_torchscript)(model, tmp, meta)
+        x = example_images(meta, 3, seed=1)
+        with torch.no_grad(): err = float(np.abs(ExportedEncoder(tmp)(x.numpy()) - model(x).numpy()).max())
+        if not err <= tolerance:
+            raise RadarError(f"{out}: the exported encoder differs from PyTorch's by {err:.2g} > {tolerance}")
+    return write_atomic(out, write)      # a failed export leaves no file
 
 # %% ../nbs/13a_export.ipynb #122cdc92
 @cli
@@ -294,16 +308,15 @@ def rupr_export(run:str,           # the run folder or checkpoint file to export
                 int8:bool=False,   # quantize to int8 (ONNX only): int8 weights per channel, uint8 activations
                 calibration:str=None, # --int8: the foray folder whose scans calibrate the activations
                 calibration_scans:int=32, # --int8: how many of its scans, spread over it
+                force:bool=False,  # replace an existing file that rupr_export did not write
                ):
     "Export a trained encoder to ONNX or TorchScript (float32, or int8 ONNX), its image geometry in the file."
-    try:
+    with command_errors('rupr_export'):
         if out is None: raise RadarError("--out FILE is required")
         if int8 and (format != 'onnx' or calibration is None):
             raise RadarError("--int8 needs --format onnx and --calibration FORAY (the scans to calibrate on)")
-        p = export_int8(run, out, calibration, calibration_scans) if int8 else export_run(run, out, format)
-    except RadarError as e:
-        print(f"rupr_export: error: {e}", file=sys.stderr)
-        sys.exit(2)
+        p = (export_int8(run, out, calibration, calibration_scans, force=force) if int8
+             else export_run(run, out, format, force=force))
     m = read_export_metadata(p)
     print(f"wrote {p} ({format}{', int8' if int8 else ''}): (n, 1, {m['cart_width']}, {m['cart_width']}) images "
           f"at {m['cart_resolution']} m/px -> (n, {m['dim']}) embeddings")

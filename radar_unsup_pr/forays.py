@@ -29,6 +29,7 @@ def _timestamp(path:Path, i:int, line:str) -> int:
         if len(parts) != 2: raise ValueError
         t = int(parts[0])
         int(parts[1])
+        if not 0 <= t < 2**63: raise ValueError
     except ValueError:
         raise RadarError(f"{path}: line {i + 1} is {line!r}, expected '<timestamp> <flag>'") from None
     return t

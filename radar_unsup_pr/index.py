@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import faiss
 from fastcore.basics import patch
-from .core import RadarError
+from .core import RadarError, write_atomic
 
 # %% auto #0
 __all__ = ['KINDS', 'APPROX_MIN', 'TARGET', 'HNSW_M', 'HNSW_EF_CONSTRUCTION', 'index_kind', 'ivf_lists', 'route_embeddings',
@@ -168,10 +168,9 @@ def save(self:PlaceIndex,
     "Write the index and its parameters, atomically."
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    faiss.write_index(self.index, str(path) + '.tmp')
-    Path(str(path) + '.tmp').replace(path)
+    write_atomic(path, lambda tmp: faiss.write_index(self.index, str(tmp)))
     meta = dict(kind=self.kind, n=len(self), d=int(self.index.d), **self.params)
-    path.with_suffix('.json').write_text(json.dumps(meta, indent=1))
+    write_atomic(path.with_suffix('.json'), lambda tmp: tmp.write_text(json.dumps(meta, indent=1)))
     return path
 
 # %% ../nbs/15a_place_index.ipynb #f0565aa9
@@ -182,7 +181,10 @@ def load_index(path:str|Path, # a `.faiss` file written by `PlaceIndex.save`
     path = Path(path)
     if not path.is_file() or not path.with_suffix('.json').is_file():
         raise RadarError(f"{path}: no saved index here (the .faiss file and its .json)")
-    meta = json.loads(path.with_suffix('.json').read_text())
+    try: meta = json.loads(path.with_suffix('.json').read_text())
+    except ValueError as e: raise RadarError(f"{path.with_suffix('.json')}: not JSON ({e})") from None
+    if not isinstance(meta, dict) or not isinstance(meta.get('kind'), str):
+        raise RadarError(f"{path.with_suffix('.json')}: not an index's description (no 'kind')")
     try: index = faiss.read_index(str(path))
     except RuntimeError as ex:
         raise RadarError(f"{path}: not a FAISS index ({str(ex).splitlines()[0]})") from None

@@ -13,11 +13,11 @@ import torch
 import matplotlib.pyplot as plt
 from fastcore.basics import patch
 from tqdm.auto import tqdm
-from .core import RadarError, cli, run_command
+from .core import RadarError, cli, run_command, check_out, write_atomic, command_errors, same_path
 from .radar import RadarScan
 from .forays import Foray, POSE_SOURCES
 from .cache import ImageGeometry
-from .embed import Embeddings, load_model, scan_images
+from .embed import Embeddings, load_model, scan_images, model_digest
 from .metrics import embedding_distances, l2_normalise, place_metrics, Protocol, PAPER_PROTOCOL, LOOP_CLOSURE_S
 from .database import PlaceDatabase
 from .index import index_kind, build_index
@@ -28,8 +28,8 @@ __all__ = ['SPEEDS', 'METRE_SCALES', 'TRACK_COLUMNS', 'path_offsets', 'sequence_
            'toy_traverse', 'plot_sequence_matches', 'path_length', 'travelled', 'metre_rows', 'along_map',
            'metre_sequence_scores', 'map_step', 'metre_score_matrix', 'travel_directions', 'nearest_places',
            'place_summary', 'sequence_report', 'sequence_markdown', 'Fix', 'check_input', 'single_scan_index',
-           'Localiser', 'localise_foray', 'write_track', 'plot_track', 'localise_bag', 'open_map', 'localise',
-           'print_fix', 'rupr_localise', 'main']
+           'Localiser', 'localise_foray', 'write_track', 'is_track', 'check_track_out', 'plot_track', 'localise_bag',
+           'open_map', 'check_map', 'check_frames', 'check_settings', 'localise', 'print_fix', 'rupr_localise', 'main']
 
 # %% ../nbs/16a_localise.ipynb #840fe7c4
 SPEEDS = tuple(float(v) for v in np.round(2 ** np.linspace(-1, 1, 9), 4))  # map places per query scan
@@ -587,16 +587,33 @@ def write_track(path:str|Path, # the CSV to write (folders are created)
                 rows:list,     # from `localise_foray`
                ) -> Path:
     "The track as CSV, written atomically; NaN as an empty cell."
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + '.tmp')
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     clean = lambda v: '' if isinstance(v, float) and not math.isfinite(v) else v
-    with open(tmp, 'w', newline='') as fh:
-        w = csv.DictWriter(fh, fieldnames=TRACK_COLUMNS)
-        w.writeheader()
-        w.writerows({k: clean(v) for k, v in r.items()} for r in rows)
-    tmp.replace(path)
-    return path
+    def write(tmp):
+        with open(tmp, 'w', newline='') as fh:
+            w = csv.DictWriter(fh, fieldnames=TRACK_COLUMNS)
+            w.writeheader()
+            w.writerows({k: clean(v) for k, v in r.items()} for r in rows)
+    return write_atomic(path, write)
+
+# %% ../nbs/16a_localise.ipynb #2ac831bd
+def is_track(path:Path) -> bool:
+    "Whether the file `path` is a track CSV `rupr_localise` wrote (its header)."
+    try:
+        with open(path, errors='replace') as fh: return fh.readline().rstrip('\r\n') == ','.join(TRACK_COLUMNS)
+    except OSError: return False
+
+# %% ../nbs/16a_localise.ipynb #4768af03
+def check_track_out(out:str|Path,     # the track CSV asked for
+                    inputs=(),        # the command's inputs: neither the CSV nor its figure may be one
+                    force:bool=False, # replace a file that is not a track
+                   ) -> Path:
+    "The output rule for a track and its figure (the CSV's name with .png), before any work."
+    out = Path(out)
+    if out.suffix.lower() == '.png':
+        raise RadarError(f"{out}: --out is the track CSV (its figure goes beside it as .png); give a .csv name")
+    check_out(out.with_suffix('.png'), folder=False, ours=lambda p: True, inputs=inputs)
+    return check_out(out, folder=False, ours=is_track, inputs=inputs, force=force, kind='a track of rupr_localise')
 
 # %% ../nbs/16a_localise.ipynb #b9b15daf
 def plot_track(map_xy:np.ndarray, # (m, 2) the map's positions
@@ -651,20 +668,63 @@ def open_map(path:str|Path,           # a saved database folder, or a map foray 
     return PlaceDatabase.from_checkpoint(checkpoint, Foray(path), device='cpu', cache_dir=cache_dir,
                                          progress=progress, index=index)
 
+# %% ../nbs/16a_localise.ipynb #d1f100a2
+def check_map(db:PlaceDatabase, path:Path, # the map and where it came from
+              query:Foray|None,            # the foray to localise (None: a bag)
+              checkpoint=None,             # the encoder given on the command line (`db.model` is it, loaded)
+             ):
+    "A `RadarError` unless `db` has positions in a frame `query` shares and was embedded by its encoder."
+    if not np.isfinite(db.xy).any(): raise RadarError(f"{path}: the map has no positions (no pose file)")
+    key = db.e.key if isinstance(db.e.key, dict) else {}
+    poses = (key.get('foray') or {}).get('poses')
+    if query is not None and poses and poses[0] == 'odometry' and not same_path(query.path, path) and db.e.foray != query.name:
+        raise RadarError(f"{path}: its positions come from its own radar odometry ({poses[1]}), a frame no other "
+                         f"foray shares; a map needs gps/ins.csv (or gps/gps.csv) to localise another foray")
+    now = {model_digest(db.model)} | ({model_digest(checkpoint)} if isinstance(checkpoint, (str, Path)) else set())
+    same_geometry = key.get('geometry') is None or db.geometry is None or key['geometry'] == db.geometry.to_dict()
+    if key.get('model') and (key['model'] not in now or not same_geometry):
+        raise RadarError(f"{path}: the database was embedded by another encoder ({db.e.checkpoint}) than the one "
+                         f"given ({checkpoint or db.e.checkpoint}); give that one, or build the map anew from its foray")
+
+# %% ../nbs/16a_localise.ipynb #29850ff3
+def check_frames(map_foray:Foray, query:Foray):
+    "A `RadarError` unless the map foray has positions in a frame the query shares (a query may have none)."
+    if not map_foray.poses.world and not same_path(map_foray.path, query.path):
+        raise RadarError(f"{map_foray.path}: its positions come from its own radar odometry "
+                         f"({Path(map_foray.poses.source).name}), a frame no other foray shares; a map needs "
+                         "gps/ins.csv (or gps/gps.csv) to localise another foray")
+    try: local = not query.poses.world and not same_path(map_foray.path, query.path)
+    except RadarError: local = False                   # no pose file: localised all the same, without errors
+    if local: raise RadarError(f"{query.path}: its positions come from its own radar odometry, a frame the map's "
+                               "do not share: its errors would be meaningless")
+
+# %% ../nbs/16a_localise.ipynb #9013d45a
+def check_settings(seq:int, exclude_s:float):
+    "A `RadarError` unless `seq` is a number of scans >= 1 and `exclude_s` a number of seconds >= 0."
+    if isinstance(seq, bool) or not isinstance(seq, (int, np.integer)) or seq < 1:
+        raise RadarError(f"--seq must be a number of scans >= 1, got {seq}")
+    if not (isinstance(exclude_s, (int, float)) and math.isfinite(exclude_s) and exclude_s >= 0):
+        raise RadarError(f"--exclude_s must be a number of seconds >= 0, got {exclude_s}")
+
 # %% ../nbs/16a_localise.ipynb #182638bc
 def localise(map:str|None=None, query:str|None=None, out:str='track.csv', checkpoint=None, seq:int=1,
              loop_closure:bool=False, exclude_s:float=LOOP_CLOSURE_S, threshold:float|None=None, index:str|None=None,
              cache_dir=None, progress:bool=True, bf16:bool=False, bag:str|None=None, topic:str='/Navtech/Polar',
-             sensor:str|None=None, emit=None) -> list[dict]:
+             sensor:str|None=None, emit=None, force:bool=False) -> list[dict]:
     "What `rupr_localise` does (see its arguments), raising `RadarError` on bad input; the track rows."
     if (query is None) == (bag is None):
         raise RadarError("give --query (the foray to localise) or --bag (a ROS bag), one of them")
     if map is None and not loop_closure:
         raise RadarError("give --map (a database or a foray), or --loop_closure")
+    check_settings(seq, exclude_s)
+    loop_closure = loop_closure or (query is not None and same_path(map, query)) # the query as its own map
+    out = check_track_out(out, [p for p in (map, query, checkpoint, bag) if p is not None], force)
     qf = Foray(query) if bag is None else None
     if loop_closure: loc, map_xy = Localiser.loop_closure(checkpoint, seq, exclude_s, bf16=bf16), None
     else:
+        if not (Path(map)/'database.json').is_file(): check_frames(Foray(map), qf)
         db = open_map(map, checkpoint, index, cache_dir, progress)
+        check_map(db, Path(map), qf, checkpoint)
         loc, map_xy = Localiser(db, seq_len=seq, bf16=bf16), db.xy
     if qf is not None: rows = localise_foray(loc, qf, threshold, progress)
     else:
@@ -703,14 +763,12 @@ def rupr_localise(map:str=None,           # a saved PlaceDatabase folder, or a m
                   bag:str=None,           # a ROS 1 .bag or ROS 2 bag folder to localise instead of --query
                   topic:str='/Navtech/Polar', # the bag's radar topic (sensor_msgs/Image)
                   sensor:str=None,        # the bag's sensor preset (default: its images' geometry tells)
+                  force:bool=False,       # replace an --out file that is not a track of rupr_localise
                  ):
     "Localise a radar foray or ROS bag against a map (or its own past), one fix per scan: a track CSV and its figure."
     args = (map, query, out, checkpoint, seq, loop_closure, exclude_s, threshold, index, cache_dir, not quiet,
-            bf16, bag, topic, sensor, None if quiet else print_fix)
-    try: rows = localise(*args)
-    except RadarError as e:
-        print(f"rupr_localise: error: {e}", file=sys.stderr)
-        sys.exit(2)
+            bf16, bag, topic, sensor, None if quiet else print_fix, force)
+    with command_errors('rupr_localise'): rows = localise(*args)
     err = np.array([r['error_m'] for r in rows], np.float64)
     summary = f"; median error {np.nanmedian(err):.1f} m" if np.isfinite(err).any() else ''
     print(f"{len(rows)} scans localised{summary}: {out}, {Path(out).with_suffix('.png')}")

@@ -4,18 +4,19 @@
 
 # %% ../nbs/11_model.ipynb #757ed131
 from __future__ import annotations
-import math
+import math, dataclasses, os, pickle
 from pathlib import Path
 import torch
 import torch.nn as nn
 import torch.nn.functional as F
 from fastcore.basics import patch
-from .core import RadarError
+from .core import RadarError, write_atomic
 from .cache import ImageGeometry
 
 # %% auto #0
 __all__ = ['VGG19_CFG', 'INPUT_NORMS', 'vgg19_features', 'vgg_init_', 'check_input_norm', 'RadarEncoder', 'quarter_turns',
-           'load_vgg19_weights', 'build_encoder', 'encoder_checkpoint', 'read_checkpoint', 'load_encoder']
+           'load_vgg19_weights', 'build_encoder', 'encoder_checkpoint', 'plain', 'save_checkpoint_file', 'convert_hint',
+           'read_checkpoint', 'convert_checkpoint', 'load_encoder', 'check_device']
 
 # %% ../nbs/11_model.ipynb #1995b417
 VGG19_CFG = [64, 64, 'M', 128, 128, 'M', 256, 256, 256, 256, 'M',
@@ -197,18 +198,68 @@ def encoder_checkpoint(model:RadarEncoder,      # the encoder (unwrapped from Di
     "The dict a checkpoint holds: `encoder`, `geometry`, `model` and `extra`."
     return dict(encoder=model.init_kwargs, geometry=geometry.to_dict(), model=model.state_dict()) | extra
 
+# %% ../nbs/11_model.ipynb #8e8a1bf9
+def plain(obj):
+    "`obj` as plain data (tensors, numbers, strings, None, lists and dicts): paths, dataclasses, numpy values converted."
+    if isinstance(obj, torch.Tensor) or obj is None or type(obj) in (bool, int, float, str): return obj
+    if isinstance(obj, dict): return {plain(k): plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)): return [plain(v) for v in obj]
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type): return plain(dataclasses.asdict(obj))
+    if hasattr(obj, 'item') and getattr(obj, 'ndim', None) == 0: return obj.item()   # numpy scalars
+    if hasattr(obj, 'tolist') and hasattr(obj, 'dtype'): return torch.as_tensor(obj)  # numpy arrays
+    for t in (bool, int, float, str):     # subclasses: a TorchVersion, an IntEnum, ...
+        if isinstance(obj, t): return t(obj)
+    if isinstance(obj, os.PathLike): return os.fspath(obj)
+    raise RadarError(f"a checkpoint holds plain data only; cannot store {type(obj).__name__}")
+
+# %% ../nbs/11_model.ipynb #878c1042
+def save_checkpoint_file(ck:dict,        # a checkpoint (`encoder_checkpoint`)
+                         path:str|Path,  # where it goes (written atomically)
+                        ) -> Path:
+    "Save the checkpoint `ck` as plain data to `path`."
+    ck = plain(ck)
+    return write_atomic(path, lambda tmp: torch.save(ck, tmp))
+
 # %% ../nbs/11_model.ipynb #111355e4
+def convert_hint(path:Path) -> str:
+    "How a user who trusts the checkpoint `path` converts it to plain data."
+    return (f"if you trust its source, convert it once with: python -c \"from radar_unsup_pr.model import "
+            f"convert_checkpoint; convert_checkpoint('{path}', trust=True)\"")
+
+# %% ../nbs/11_model.ipynb #ff3c53cd
 def read_checkpoint(path:str|Path, # a checkpoint file, or a run folder holding checkpoint.pt
                    ) -> dict:
-    "A checkpoint's dict (on the CPU), checked to hold `encoder`, `geometry` and `model`."
+    "A checkpoint's dict (on the CPU) as plain data, checked to hold `encoder`, `geometry` and `model`."
     path = Path(path)
     if path.is_dir(): path = path/'checkpoint.pt'
     if not path.is_file(): raise RadarError(f"{path}: no such checkpoint")
-    try: ck = torch.load(path, map_location='cpu', weights_only=False)
-    except Exception as e: raise RadarError(f"{path}: unreadable checkpoint ({e})") from e
+    from torch.torch_version import TorchVersion    # a str that main's checkpoints held: plain enough
+    try:
+        with torch.serialization.safe_globals([TorchVersion]):
+            ck = torch.load(path, map_location='cpu', weights_only=True)
+    except pickle.UnpicklingError as e:
+        if 'Weights only load failed' not in str(e): raise RadarError(f"{path}: unreadable checkpoint ({e})") from None
+        what = str(e).split('Unsupported global: ')[-1].split(' was not')[0].split('\n')[0][:120]
+        raise RadarError(f"{path}: refused: it holds objects, not plain data ({what}), and loading them could run "
+                         f"code; {convert_hint(path)}") from None
+    except Exception as e: raise RadarError(f"{path}: unreadable checkpoint ({' '.join(str(e).split())[:200]})") from None
     missing = [k for k in ('encoder', 'geometry', 'model') if not isinstance(ck, dict) or k not in ck]
     if missing: raise RadarError(f"{path}: not a radar_unsup_pr checkpoint (no {', '.join(missing)})")
     return ck
+
+# %% ../nbs/11_model.ipynb #b3d33006
+def convert_checkpoint(path:str|Path,       # a checkpoint file, or a run folder holding checkpoint.pt
+                       trust:bool=False,    # the user trusts its source: loading it may run its code
+                       out:str|Path|None=None, # where the plain checkpoint goes (default: `path` itself)
+                      ) -> Path:
+    "Rewrite a trusted checkpoint that holds objects as plain data (loading it runs whatever it carries)."
+    path = Path(path)
+    if path.is_dir(): path = path/'checkpoint.pt'
+    if not trust: raise RadarError(f"{path}: converting loads it unsafely; pass trust=True only for a file you trust")
+    try: ck = torch.load(path, map_location='cpu', weights_only=False)
+    except Exception as e: raise RadarError(f"{path}: unreadable checkpoint ({e})") from None
+    save_checkpoint_file(ck, Path(out) if out else path)
+    return Path(out) if out else path
 
 # %% ../nbs/11_model.ipynb #9aebd9ab
 def load_encoder(checkpoint:str|Path,              # a checkpoint file, or a run folder holding checkpoint.pt
@@ -216,7 +267,26 @@ def load_encoder(checkpoint:str|Path,              # a checkpoint file, or a run
                 ) -> tuple[RadarEncoder, ImageGeometry]:
     "The trained encoder (in eval mode, on `device`) and the geometry of the images it embeds."
     ck = read_checkpoint(checkpoint)
-    model = RadarEncoder(**ck['encoder'])
-    model.load_state_dict(ck['model'])
+    path = Path(checkpoint)/'checkpoint.pt' if Path(checkpoint).is_dir() else Path(checkpoint)
+    try:
+        model = RadarEncoder(**ck['encoder'])
+        model.load_state_dict(ck['model'])
+        geometry = ImageGeometry.from_dict(ck['geometry'])
+    except (TypeError, KeyError, RuntimeError, ValueError, AttributeError) as e:
+        raise RadarError(f"{path}: not an encoder this package builds ({' '.join(str(e).split())[:200]})") from None
     device = torch.device(device or ('cuda' if torch.cuda.is_available() else 'cpu'))
-    return model.to(device).eval(), ImageGeometry.from_dict(ck['geometry'])
+    return model.to(device).eval(), geometry
+
+# %% ../nbs/11_model.ipynb #d006feb4
+def check_device(device:str|None, # a torch device name ('cpu', 'cuda', 'cuda:1'), or None for the default
+                ) -> str|None:
+    "`device`, if this machine has it; else a `RadarError`."
+    if device is None: return None
+    try: d = torch.device(device)
+    except (RuntimeError, TypeError) as e: raise RadarError(f"--device {device!r}: not a torch device ({e})") from None
+    if d.type == 'cuda' and not torch.cuda.is_available():
+        raise RadarError(f"--device {device!r}: CUDA is not available here (use --device cpu)")
+    if d.type not in ('cpu', 'cuda', 'mps'): raise RadarError(f"--device {device!r}: use cpu or cuda")
+    if d.type == 'cuda' and d.index is not None and d.index >= torch.cuda.device_count():
+        raise RadarError(f"--device {device!r}: this machine has {torch.cuda.device_count()} CUDA device(s)")
+    return device

@@ -10,18 +10,19 @@ from pathlib import Path
 import numpy as np
 from fastcore.meta import delegates
 from fastcore.script import Param
-from .core import RadarError, cli, run_command
+from .core import (RadarError, cli, run_command, check_out, locked, remove_ours, write_atomic,
+                                 command_errors, is_temp)
 from .forays import Foray, foray_layout
 from .embed import foray_fingerprint
 from .sampling import VARIANTS
-from .train import train_variant, PROFILES
+from .train import train_variant, PROFILES, RUN_FILES, make_config, check_config
 from .metrics import Protocol, PAPER_PROTOCOL
 from .baselines import baseline_metric, check_baseline, default_baselines
-from .evaluate import (foray_embeddings, evaluate_embeddings, add_sequence_results, check_out, make_out,
-                                     locked, check_positions, recall_by_direction)
+from .evaluate import (foray_embeddings, evaluate_embeddings, add_sequence_results, make_out,
+                                     check_positions, recall_by_direction, loop_closure_exclusion)
 from .localise import sequence_markdown
 from .figures import write_bar_charts
-from .simulate import DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH, world_settings, simulate_world
+from .simulate import is_simulated, DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH, world_settings, simulate_world
 from .world import WorldConfig
 from .fmcw import SensorConfig
 from .drive import DriveConfig
@@ -53,6 +54,8 @@ def check_split(d, path:Path) -> Split:
         raise RadarError(f"{path}: 'train' must be a non-empty list of foray names")
     if not all(isinstance(d[k], str) and d[k] for k in ('map', 'query')):
         raise RadarError(f"{path}: 'map' and 'query' must be foray names")
+    d = dict(train=[os.path.normpath(t) for t in d['train']], map=os.path.normpath(d['map']),
+             query=os.path.normpath(d['query']))     # './query' is 'query'
     leak = {d['map'], d['query']} & set(d['train'])
     if leak: raise RadarError(f"{path}: {', '.join(sorted(leak))} both trains and tests")
     return Split(list(d['train']), d['map'], d['query'])
@@ -93,9 +96,7 @@ def read_manifest(out:Path) -> dict|None: # {'written': names, 'runs': {variant:
 def write_manifest(out:Path, m:dict, *written) -> dict:
     "Add the entries `written` of `out` to the manifest `m`, and save it atomically."
     m['written'] = sorted(set(m['written']) | set(written))
-    tmp = out/f'{MANIFEST}.{os.getpid()}.tmp'
-    tmp.write_text(json.dumps(m, indent=1))
-    tmp.replace(out/MANIFEST)
+    write_atomic(out/MANIFEST, lambda tmp: tmp.write_text(json.dumps(m, indent=1)))
     return m
 
 # %% ../nbs/20_reproduce.ipynb #ba90b535
@@ -103,7 +104,7 @@ def check_experiment_out(out:str|Path,     # the experiment folder asked for
                          force:bool=False, # accept a non-empty folder without a manifest
                         ) -> dict:         # its manifest (a new one for a new, empty or forced folder)
     "Whether `out` can hold the experiment, before anything is created: a `RadarError` if not."
-    out = check_out(out)
+    out = check_out(out, force=True)       # where it can be written; what it holds is checked below
     names = sorted(p.name for p in out.iterdir()) if out.is_dir() else []
     m = read_manifest(out) if names else None
     if m is not None: return m
@@ -152,12 +153,12 @@ def world_is_there(folder:Path, forays:int, km:float, seed:int, # the world's sh
 # %% ../nbs/20_reproduce.ipynb #a52524d1
 def world_leftovers(folder:Path,  # where the world would be generated
                     owned:bool,   # whether rupr_reproduce wrote the world there
-                   ) -> list:     # names that generating anew would delete but that are not the world's
-    "What of `folder` is not a world that rupr_reproduce wrote: its world.json, split.json and foray folders."
+                   ) -> list:     # files that generating anew would delete but that are not the world's
+    "What of `folder` is not a world that rupr_reproduce wrote (hidden entries at its top stay and are not listed)."
     if not folder.is_dir(): return []
-    world = lambda p: p.name in ('world.json', 'split.json') or p.name.startswith('.') or (
-        p.is_dir() and foray_layout(p) is not None)
-    return sorted(p.name for p in folder.iterdir() if not (owned and world(p)))
+    files = [p.relative_to(folder) for p in folder.rglob('*') if not p.is_dir()]
+    kept = lambda rel: rel.parts[0].startswith('.') and not is_simulated(rel)   # `.notes`, `.git/`: never touched
+    return sorted(str(rel) for rel in files if not kept(rel) and not (owned and is_simulated(rel)))
 
 # %% ../nbs/20_reproduce.ipynb #38429581
 def default_world(folder:str|Path,     # where the world lives (created)
@@ -216,7 +217,9 @@ def train_variants(train_forays:list,  # training foray folders
         why = stale_run(run, v, key, m)
         if why:
             print(f"   {v}: {why}; training anew", flush=True)
-            shutil.rmtree(run)
+            left = remove_ours(run, lambda rel: rel.parts[0] in RUN_FILES or is_temp(rel.name))
+            if left: raise RadarError(f"{run}: holds files rupr_train did not write ({', '.join(map(str, left[:5]))});"
+                                      " move them away")
         m['runs'][v] = key
         write_manifest(out, m, 'runs')
         r = train_variant([str(f) for f in train_forays], v, profile, run, resume=True, progress=progress,
@@ -238,10 +241,12 @@ def evaluate_one(name:str, map_foray:Foray, query_foray:Foray, out:Path, # what;
                  **kwargs) -> dict:                # `foray_embeddings` arguments (checkpoint or baseline, ...)
     "Embed map and query with one model or baseline (reusing saved embeddings unless `fresh`) and score them."
     emb_dir = out/'embeddings'/name
-    if fresh and emb_dir.exists(): shutil.rmtree(emb_dir)          # a model trained now: old embeddings are stale
+    if fresh: remove_ours(emb_dir, lambda rel: rel.suffix == '.npz')  # a model trained now: its old embeddings go
     db = foray_embeddings(map_foray, map_foray=map_foray, folder=emb_dir, **kwargs)
     q = foray_embeddings(query_foray, map_foray=map_foray, folder=emb_dir, **kwargs)
     metric = baseline_metric(kwargs['baseline']) if kwargs.get('baseline') else None
+    if protocol.exclude_s is None and loop_closure_exclusion(map_foray, query_foray):   # the map as query
+        protocol = protocol.but(exclude_s=loop_closure_exclusion(map_foray, query_foray))
     res, q, db = score_pair(q, db, protocol, out/'eval'/name, metric, name, figures=figures)
     res['recall_at_1_by_direction'] = recall_by_direction(q, db, query_foray, map_foray, scoring(protocol), metric)
     if seq: res = add_sequence_results(res, q, db, query_foray, map_foray, seq, out/'eval'/name, scoring(protocol),
@@ -295,14 +300,13 @@ def write_results(out:Path, rows:list, title:str='', # the folder; `results_rows
                   protocol:Protocol=PAPER_PROTOCOL) -> list: # what they were scored under
     "results.csv (fractions) and results.md (percent), written atomically."
     out.mkdir(parents=True, exist_ok=True)
-    tmp = out/'.results.csv.tmp'
-    with open(tmp, 'w', newline='') as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    tmp.replace(out/'results.csv')
-    (out/'.results.md.tmp').write_text(results_markdown(rows, title, protocol))
-    (out/'.results.md.tmp').replace(out/'results.md')
+    def write_csv(tmp):
+        with open(tmp, 'w', newline='') as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+    write_atomic(out/'results.csv', write_csv)
+    write_atomic(out/'results.md', lambda tmp: tmp.write_text(results_markdown(rows, title, protocol)))
     return [out/'results.csv', out/'results.md']
 
 # %% ../nbs/20_reproduce.ipynb #c7d74bf1
@@ -425,11 +429,14 @@ def claims_markdown(claims:dict,          # from `claim_intervals`
     return '\n'.join(lines) + '\n'
 
 # %% ../nbs/20_reproduce.ipynb #f3a44b2c
-def check_experiment(profile:str, variants, baselines, weights=None) -> list: # the baselines to evaluate
-    "Refuse an unknown profile, variant or baseline before any work; add 'vgg19_imagenet' when `weights` is given."
+def check_experiment(profile:str, variants, baselines, weights=None, # the experiment's
+                     **overrides, # its training settings (epochs=..., steps=..., any `TrainConfig` field)
+                    ) -> list:    # the baselines to evaluate
+    "Refuse an unknown profile, variant or baseline, or a bad training setting, before any work (and any world)."
     if profile not in PROFILES: raise RadarError(f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
     bad = [v for v in variants if v not in VARIANTS]
     if bad: raise RadarError(f"unknown variant(s) {', '.join(bad)}; choose from {', '.join(VARIANTS)}")
+    for v in variants: check_config(make_config([], v, profile, **overrides))
     baselines = list(baselines) + (['vgg19_imagenet'] if weights and 'vgg19_imagenet' not in baselines else [])
     for b in baselines: check_baseline(b)
     return baselines
@@ -537,7 +544,7 @@ def reproduce(data:str|Path|None=None,   # a folder of forays (None: the default
              ) -> list:                  # the results rows
     "Train the variants, evaluate them and the baselines on the map/query pair, and write the paper's outputs."
     t0 = time.time()
-    baselines = check_experiment(profile, variants, baselines, weights)
+    baselines = check_experiment(profile, variants, baselines, weights, **overrides)
     out = Path(out)
     m = check_experiment_out(out, force)
     if data is not None:                  # the data checked before anything is created
@@ -606,18 +613,17 @@ def rupr_reproduce(data:str=None,    # folder of forays (default: the built-in w
                   ):
     "Reproduce the paper: train vR, vT, vTR and vTR2, evaluate them and the baselines on the held-out map/query pair."
     over = {k: v for k, v in (('epochs', epochs), ('steps', steps)) if v is not None}
-    try: reproduce(data, split, profile, out, tuple(variants), tuple(baselines), weights,
-                   world=dict(forays=world_forays, km=world_km, seed=world_seed), progress=not quiet, seed=seed,
-                   seq=seq, force=force, protocol=flags_protocol(protocol),
-                   train_seeds=train_seeds, **over)
-    except RadarError as e:
-        print(f"rupr_reproduce: error: {e}", file=sys.stderr)
-        sys.exit(2)
+    with command_errors('rupr_reproduce'):
+        reproduce(data, split, profile, out, tuple(variants), tuple(baselines), weights,
+                  world=dict(forays=world_forays, km=world_km, seed=world_seed), progress=not quiet, seed=seed,
+                  seq=seq, force=force, protocol=flags_protocol(protocol), train_seeds=train_seeds, **over)
     out = Path(out)
     print('\n' + (out/'results.md').read_text())
     if seq: print((out/'sequence.md').read_text())
-    print(f"results: {out/'results.csv'}, {out/'results.md'}\nfigures: {out/'ball-search.png'}, {out/'db-cand.png'}, "
-          f"{out/'eval'/'vTR2'/'matrices.png'}\npgfplots tables: {out/'ball-search.csv'}, {out/'db-cand.csv'}")
+    figures = [p for p in (out/'ball-search.png', out/'db-cand.png', out/'eval'/'vTR2'/'matrices.png') if p.is_file()]
+    tables = [p for p in (out/'ball-search.csv', out/'db-cand.csv') if p.is_file()]
+    print(f"results: {out/'results.csv'}, {out/'results.md'}\nfigures: {', '.join(map(str, figures)) or 'none'}"
+          f"\npgfplots tables: {', '.join(map(str, tables)) or 'none'}")
 
 # %% ../nbs/20_reproduce.ipynb #6de5c308
 def main(argv:list|None=None) -> None: # the arguments (default: the command line's)

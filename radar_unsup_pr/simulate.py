@@ -9,7 +9,8 @@ from pathlib import Path
 import ctypes, json, os, shutil, signal, sys
 import numpy as np
 from fastcore.script import Param
-from .core import RadarError, cli, run_command
+from .core import (RadarError, cli, run_command, remove_ours, write_atomic, command_errors,
+                                 check_name, check_out)
 from .sensors import get_sensor
 from .radar import save_scan
 from .poses import INS_COLUMNS, ODOMETRY_COLUMNS, read_ins, compose_se2, read_odometry
@@ -18,10 +19,10 @@ from .fmcw import SensorConfig, render_scan, sensor_effects
 from .drive import DriveConfig, Trajectory, Vehicles, foray_path, drive, foray_vehicles, along_route
 
 # %% auto #0
-__all__ = ['ORIGIN_NE', 'T0_US', 'DEFAULT_FORAYS', 'DEFAULT_KM', 'TRAIN_LENGTH', 'QUERY_SAME', 'read_trajectory', 'write_ins',
-           'write_odometry', 'ForayPlan', 'plan_scans', 'foray_town', 'render_foray_scan', 'finish_foray', 'query_turn',
-           'plan_foray', 'plan_world', 'plan_poses', 'render_forays', 'world_settings', 'simulate_world',
-           'simulate_along', 'preset_geometry', 'record_preset', 'rupr_simulate', 'main']
+__all__ = ['ORIGIN_NE', 'T0_US', 'DEFAULT_FORAYS', 'DEFAULT_KM', 'TRAIN_LENGTH', 'QUERY_SAME', 'FORAY_FILES', 'read_trajectory',
+           'write_ins', 'write_odometry', 'ForayPlan', 'plan_scans', 'foray_town', 'render_foray_scan', 'finish_foray',
+           'query_turn', 'plan_foray', 'plan_world', 'plan_poses', 'render_forays', 'is_simulated', 'world_settings',
+           'simulate_world', 'simulate_along', 'preset_geometry', 'record_preset', 'rupr_simulate', 'main']
 
 # %% ../nbs/08_simulate.ipynb #0b6d1a69
 def _odometry_trajectory(path):
@@ -154,7 +155,7 @@ def finish_foray(out, plan, sensor, drive_cfg):
     (tmp / 'foray.json').write_text(json.dumps(plan.meta, indent=1, default=_jsonable))
     (tmp / 'radar.timestamps').write_text(''.join(f"{t} 1\n" for t in plan.scan_us))
     final = Path(out) / plan.name
-    if final.exists(): shutil.rmtree(final)
+    if final.exists(): remove_ours(final, lambda rel: is_simulated(Path(plan.name)/rel))   # a user's files stay
     os.replace(tmp, final)
     return final
 
@@ -287,19 +288,29 @@ def render_forays(out:Path,     # the output folder
     return sorted(done)
 
 # %% ../nbs/08_simulate.ipynb #af7abb39
+FORAY_FILES = {'foray.json', 'radar.timestamps', 'gps/ins.csv', 'gt/radar_odometry.csv'}   # and radar/<t>.png
+
+def is_simulated(rel:Path) -> bool: # a path relative to the output folder
+    "Whether `rupr_simulate` writes the file `rel` of its output folder (`--force` replaces only those)."
+    parts = Path(rel).parts
+    if len(parts) == 1: return parts[0] in ('world.json', 'split.json')
+    if parts[0].startswith('.'): return parts[0].endswith('.partial')
+    inner = '/'.join(parts[1:])
+    return inner in FORAY_FILES or (len(parts) == 3 and parts[1] == 'radar' and parts[2][:-4].isdigit()
+                                    and parts[2].endswith('.png'))
+
+# %% ../nbs/08_simulate.ipynb #382fda37
 def _prepare_out(out, force):
-    "Check that `out` can be written (and is empty, unless `force`), before any work."
+    "Check that `out` can be written (and is empty, unless `force`), before any work; `force` removes only ours."
     out = Path(out)
-    if out.exists() and not out.is_dir(): raise RadarError(f"{out}: exists and is not a folder")
+    check_name(out)
     if out.is_dir() and any(out.iterdir()) and not force: raise RadarError(f"{out}: not empty; use --force to overwrite")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / '.write-test'
-        probe.write_text('ok')
-        probe.unlink()
-    except OSError as e: raise RadarError(f"{out}: cannot be written ({e.strerror or e})")
+    check_out(out, force=True)                      # a folder, and one that can be written
     if force:
-        for p in out.iterdir(): shutil.rmtree(p) if p.is_dir() else p.unlink()
+        inside = [str(p) for p in remove_ours(out, is_simulated) if len(p.parts) > 1 and not p.parts[0].startswith('.')]
+        if inside: raise RadarError(f"{out}: holds files rupr_simulate did not write inside its foray folders "
+                                    f"({', '.join(inside[:5])}); move them away first (--force deletes none of them)")
+    out.mkdir(parents=True, exist_ok=True)
     return out
 
 # %% ../nbs/08_simulate.ipynb #b2ca88f7
@@ -310,9 +321,7 @@ def _configs(world_cfg, sensor, drive_cfg):
 
 def _write_json(path:Path, obj):
     "Write `obj` as JSON to `path` atomically (a temporary file renamed into place)."
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_text(json.dumps(obj, indent=1, default=_jsonable))
-    os.replace(tmp, path)
+    write_atomic(path, lambda tmp: tmp.write_text(json.dumps(obj, indent=1, default=_jsonable)))
 
 def world_settings(seed:int, forays:int, train_length:float, # the world's seed and shape
                    world_cfg:WorldConfig, sensor:SensorConfig, drive_cfg:DriveConfig, # its town, sensor, driving
@@ -429,6 +438,7 @@ def _run(out, forays, km, seed, force, workers, trajectory, max_scans, preset, b
 # %% ../nbs/08_simulate.ipynb #04e6e7f4
 def _run_cleanly(out, *args):
     "`_run(out, *args)`; on an error, an `out` it created is removed again if it is still empty."
+    check_name(Path(out))
     new = not Path(out).exists()
     try: return _run(out, *args)
     except BaseException:
@@ -441,7 +451,7 @@ def rupr_simulate(out:str,           # output folder (must be empty unless --for
                   forays:int=DEFAULT_FORAYS, # total forays: forays-2 training forays, map and query (>= 3)
                   km:float=DEFAULT_KM, # length of the route (km), which the map drives once round
                   seed:int=0,        # the world's seed: another seed, another town of the same kind
-                  force:bool=False,  # overwrite a non-empty output folder
+                  force:bool=False,  # write into a non-empty output folder, replacing only what rupr_simulate wrote
                   workers:int=0,     # processes (0: every core)
                   trajectory:str=None, # simulate along this gt/radar_odometry.csv or gps/ins.csv instead
                   max_scans:int=None, # with --trajectory: only the first scans
@@ -458,12 +468,10 @@ def rupr_simulate(out:str,           # output folder (must be empty unless --for
                   furniture_change:float=0., # per foray, the fraction of poles, signs and bollards it finds gone
                  ):
     "Simulate radar forays through a synthetic town, in the Oxford Radar RobotCar layout."
-    try: done = _run_cleanly(out, forays, km, seed, force, workers, trajectory, max_scans, sensor, bins,
-                             resolution, azimuths, junctions, progress, off or [], train_length,
-                             dict(leaf_loss=leaf_loss, facade_change=facade_change, furniture_change=furniture_change))
-    except RadarError as e:
-        print(f"rupr_simulate: error: {e}", file=sys.stderr)
-        sys.exit(2)
+    with command_errors('rupr_simulate'):
+        done = _run_cleanly(out, forays, km, seed, force, workers, trajectory, max_scans, sensor, bins,
+                            resolution, azimuths, junctions, progress, off or [], train_length,
+                            dict(leaf_loss=leaf_loss, facade_change=facade_change, furniture_change=furniture_change))
     print(f"wrote {len(done)} forays to {out}: {', '.join(p.name for p in done)}")
     return done
 

@@ -13,11 +13,13 @@ import torch.distributed as dist
 from fastcore.basics import patch
 from fastcore.script import Param
 from tqdm.auto import tqdm
-from .core import RadarError, cli, run_command
+from .core import (RadarError, cli, run_command, check_out, locked, lock_name, is_temp,
+                                 command_errors)
 from .forays import find_forays
 from .cache import ForayCache, ImageGeometry
 from .sampling import InstanceSampler, SamplerSettings, Batch, load_batch, check_variant
-from .model import RadarEncoder, build_encoder, encoder_checkpoint, read_checkpoint, INPUT_NORMS
+from .model import (RadarEncoder, build_encoder, encoder_checkpoint, read_checkpoint, INPUT_NORMS,
+                                  save_checkpoint_file)
 from .loss import isif_loss
 from .health import HEALTH, CollapseWarning, health_batch, health_of, warn_collapse
 from .distributed import DEVICES, Dist, start_process
@@ -26,11 +28,12 @@ from .metrics_log import MetricsLog, Window
 from .prefetch import prefetch
 
 # %% auto #0
-__all__ = ['PROFILES', 'CHECKS', 'RESUMABLE', 'GEOMETRY_FIELDS', 'RUN_FILES', 'BOOLEANS', 'Profile', 'TrainConfig',
+__all__ = ['PROFILES', 'MAX_THREADS', 'CHECKS', 'RESUMABLE', 'GEOMETRY_FIELDS', 'RUN_FILES', 'BOOLEANS', 'Profile', 'TrainConfig',
            'check_config', 'changed_settings', 'setting_fields', 'with_geometry', 'make_config', 'build_caches',
-           'make_sampler', 'input_stats', 'config_encoder', 'save_atomic', 'batch_stream', 'Run', 'check_resume',
-           'check_out', 'restore', 'setup_run', 'train_step', 'save_checkpoint', 'run_steps', 'set_lr', 'watch_health',
-           'run_training', 'finished_run', 'train_variant', 'parse_setting', 'parse_sets', 'rupr_train', 'main']
+           'make_sampler', 'input_stats', 'config_encoder', 'batch_stream', 'Run', 'check_resume', 'is_run',
+           'check_metrics_file', 'restore', 'setup_run', 'train_step', 'save_checkpoint', 'run_steps', 'set_lr',
+           'watch_health', 'run_training', 'finished_run', 'train_variant', 'parse_setting', 'parse_sets', 'rupr_train',
+           'main']
 
 # %% ../nbs/13_train.ipynb #ddec12e3
 @dataclass
@@ -106,6 +109,7 @@ def sampling(self:TrainConfig) -> SamplerSettings:
     return SamplerSettings(**{f.name: getattr(self, f.name) for f in fields(SamplerSettings)})
 
 # %% ../nbs/13_train.ipynb #1d46135f
+MAX_THREADS = 4 * (os.cpu_count() or 1)   # CPU threads a rank may ask for
 def _is_int(v) -> bool: return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
 def _is_num(v) -> bool: return (_is_int(v) or isinstance(v, (float, np.floating))) and math.isfinite(v)
 
@@ -129,7 +133,8 @@ CHECKS = {   # setting -> (test of its value, what it must be); the sampler's ar
     'health_scans': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
     'amp': (lambda v: isinstance(v, bool), "true or false"),
     'device': (lambda v: v in DEVICES, ', '.join(map(repr, DEVICES))),
-    'threads': (lambda v: v is None or (_is_int(v) and v >= 1), "an integer >= 1 (or none)"),
+    'threads': (lambda v: v is None or (_is_int(v) and 1 <= v <= MAX_THREADS),
+                f"an integer from 1 to {MAX_THREADS} (or none)"),
     'log_every': (lambda v: _is_int(v) and v >= 1, "an integer >= 1"),
     'prefetch': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
 }
@@ -230,13 +235,6 @@ def config_encoder(cfg:TrainConfig,  # dim, channel_div, pool, head_bn, pretrain
     return build_encoder(cfg.dim, cfg.channel_div, cfg.pool, cfg.head_bn, cfg.pretrained, cfg.bn, cfg.input_norm,
                          *stats, turns=cfg.turns)
 
-# %% ../nbs/13_train.ipynb #2049804d
-def save_atomic(obj, path:Path):
-    "`torch.save` to a temporary file beside `path`, then rename it into place."
-    tmp = path.with_name(path.name + f'.tmp{os.getpid()}')
-    torch.save(obj, tmp)
-    os.replace(tmp, path)
-
 # %% ../nbs/13_train.ipynb #f7d8c645
 def batch_stream(sampler:InstanceSampler, caches:list, device:torch.device,
                  start:tuple,      # (epoch, step) of the first batch
@@ -299,31 +297,25 @@ def check_resume(cfg:TrainConfig, # the configuration to run
     return ck
 
 # %% ../nbs/13_train.ipynb #6f0b4c36
-RUN_FILES = {'checkpoint.pt', 'config.json', 'metrics.csv', 'DONE', 'tb'}
+RUN_FILES = {'checkpoint.pt', 'config.json', 'metrics.csv', 'DONE', 'tb', lock_name('rupr_train')}
 
-def _is_run(out:Path) -> bool:
+def is_run(out:Path) -> bool:
     "Whether `out` holds only what `rupr_train` writes, with its `config.json`."
-    names = {p.name for p in out.iterdir()}
+    names = {p.name for p in out.iterdir()} - {lock_name('rupr_train')}
     if not names: return True
-    if any(n not in RUN_FILES and not n.startswith('checkpoint.pt.tmp') for n in names): return False
+    if any(n not in RUN_FILES and not is_temp(n) and not n.startswith('checkpoint.pt.tmp') for n in names): return False
     try: info = json.loads((out/'config.json').read_text())
     except (OSError, ValueError): return False
     return isinstance(info, dict) and isinstance(info.get('config'), dict) and 'run' in info
 
-# %% ../nbs/13_train.ipynb #71a4d7be
-def check_out(out:str|Path) -> Path:
-    "`out` if a run can be written there (new, empty, or a run of `rupr_train`); else a `RadarError`."
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise RadarError(f"{out}: exists and is not a folder; choose another --out")
-    if out.is_dir() and not _is_run(out):
-        held = ', '.join(sorted(p.name for p in out.iterdir())[:5])
-        raise RadarError(f"{out}: not empty and not a run folder of rupr_train (it holds {held}); "
-                         "choose an empty or new --out")
-    probe = out if out.is_dir() else next(p for p in out.parents if p.exists())
-    if not os.access(probe, os.W_OK | os.X_OK) or not probe.is_dir():
-        raise RadarError(f"{out}: cannot be written (no write permission in {probe})")
-    return out
+# %% ../nbs/13_train.ipynb #6a955940
+def check_metrics_file(out:Path):
+    "A `RadarError` before anything is written, if `out` holds a `metrics.csv` that is not the metrics of a run."
+    p, head = out/'metrics.csv', ','.join(MetricsLog.cols)
+    if not p.is_file(): return
+    with open(p, errors='replace') as fh: first = fh.readline().rstrip('\n')
+    if first != head: raise RadarError(f"{p}: header {first!r}, expected {head!r}: not the metrics of a run; "
+                                       "choose another --out")
 
 # %% ../nbs/13_train.ipynb #6b6984c8
 def restore(run:Run, ck:dict):
@@ -401,7 +393,7 @@ def save_checkpoint(run:Run):
     ck = encoder_checkpoint(run.model, run.cfg.geometry, optimizer=run.opt.state_dict(), epoch=e, step=s,
                             global_step=run.gstep, config=asdict(run.cfg),
                             sampler=run.sampler.state_dict() | dict(epoch=e, step=s), rng=rng, run=run.info)
-    save_atomic(ck, run.ck_path)
+    save_checkpoint_file(ck, run.ck_path)
 
 # %% ../nbs/13_train.ipynb #10e67816
 def run_steps(run:Run, batches, # yields (epoch, step, batch, images) from the run's position on
@@ -475,9 +467,13 @@ def run_training(cfg:TrainConfig,       # the full configuration
                  resume:bool=False,     # continue from out/checkpoint.pt
                  progress:bool=True,    # progress bars
                 ) -> dict:              # summary: out, global_step, epoch, step, loss, images_per_s, done
-    "Train the encoder as `cfg` says, writing the run to `out` (rank 0 only under `torchrun`)."
-    out, new = check_out(out), not Path(out).exists()
-    try: return _train(check_config(cfg), out, resume, progress)
+    "Train the encoder as `cfg` says, writing the run to `out` (rank 0 only under `torchrun`; it locks `out`)."
+    out, new, cfg = check_out(out, ours=is_run, force=None, kind='a run folder of rupr_train'), not Path(out).exists(), check_config(cfg)
+    if out.is_dir(): check_metrics_file(out)
+    try:
+        if int(os.environ.get('RANK', 0)) != 0: return _train(cfg, out, resume, progress)
+        out.mkdir(parents=True, exist_ok=True)
+        with locked(out, 'rupr_train'): return _train(cfg, out, resume, progress)
     except BaseException:
         if new and out.is_dir() and not any(out.iterdir()): out.rmdir()   # nothing that looks like a run
         raise
@@ -558,10 +554,8 @@ def rupr_train(data:Param("a foray, or a folder of forays", str, nargs='+', opt=
                progress:bool=True,    # progress bars (--no-progress: none)
               ):
     "Train one variant of the paper on a foray or a folder of forays (errors: a message and exit status 2)."
-    try: r = train_variant(data, variant, profile, out, epochs, steps, resume, progress, **parse_sets(set))
-    except RadarError as e:
-        print(f"rupr_train: error: {e}", file=sys.stderr)
-        sys.exit(2)
+    with command_errors('rupr_train'):
+        r = train_variant(data, variant, profile, out, epochs, steps, resume, progress, **parse_sets(set))
     if int(os.environ.get('RANK', 0)) == 0:
         state = 'already finished' if r.get('skipped') else 'finished'
         print(f"rupr_train: {state}: {r['global_step']} steps -> {r['out']}")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from radar_unsup_pr.testing import write_toy_foray
+from radar_unsup_pr.testing import write_toy_foray, write_toy_ins
 from radar_unsup_pr.cache import ImageGeometry
 from radar_unsup_pr.model import build_encoder, encoder_checkpoint
 from radar_unsup_pr.forays import Foray
@@ -18,6 +18,8 @@ N = 40
 def world(tmp_path_factory):
     root = tmp_path_factory.mktemp('bags')
     mp = Foray(write_toy_foray(root/'map', n=N, n_bins=800))
+    write_toy_ins(mp.path, mp.timestamps, np.c_[np.arange(N) * 1.0, np.zeros(N)])  # 4 m/s at 4 Hz
+    mp = Foray(root/'map')                        # read again, with its positions
     rng, t0 = np.random.default_rng(1), 1_548_000_000_000_000
     query = []
     for i in range(N // 2):                       # the map's street at twice the speed, re-noised

@@ -59,7 +59,7 @@ def write_checkpoint(path, seed):
         import torch
         from radar_unsup_pr.model import build_encoder, encoder_checkpoint
         from radar_unsup_pr.cache import ImageGeometry
-        from radar_unsup_pr.train import save_atomic
+        from radar_unsup_pr.model import save_checkpoint_file as save_atomic
         torch.manual_seed(seed)
         save_atomic(encoder_checkpoint(build_encoder(channel_div=16), ImageGeometry(64, 1.0)), Path(path))
         return path
