@@ -14,7 +14,7 @@ from .core import RadarError, write_atomic
 from .radar import RadarScan
 from .cache import ForayCache, ImageGeometry, resample_scan
 from .model import load_encoder
-from .export import is_exported, ExportedModule
+from .export import is_export, ExportedModule
 from .forays import LAYOUT_POSES
 
 # %% auto #0
@@ -94,7 +94,7 @@ def load_model(checkpoint, # a checkpoint path, a run folder, or a `torch.nn.Mod
         return checkpoint.to(device).eval(), getattr(checkpoint, 'geometry', None), type(checkpoint).__name__
     path = Path(checkpoint)
     if not path.exists(): raise RadarError(f"{path}: no such checkpoint")
-    if is_exported(path):                           # a file from rupr_export (float32 or int8): on the CPU
+    if is_export(path):                           # a file from rupr_export (float32 or int8): on the CPU
         m = ExportedModule(path)
         return m, m.geometry, str(path)
     model, geometry = load_encoder(path, device)

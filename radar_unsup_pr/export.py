@@ -19,8 +19,8 @@ from .train import make_config, config_encoder
 # %% auto #0
 __all__ = ['META_KEY', 'random_run', 'export_metadata', 'example_images', 'export_onnx', 'export_torchscript', 'export_format',
            'read_export_metadata', 'is_export', 'ExportedEncoder', 'embed_exported', 'calibration_images',
-           'calibration_reader', 'quantize_onnx', 'export_int8', 'embedding_cosines', 'is_exported', 'ExportedModule',
-           'export_run', 'rupr_export', 'main']
+           'calibration_reader', 'quantize_onnx', 'export_int8', 'embedding_cosines', 'ExportedModule', 'export_run',
+           'rupr_export', 'main']
 
 # %% ../nbs/13a_export.ipynb #7fdedeab
 def random_run(out:str|Path,        # the run folder to create
@@ -252,16 +252,6 @@ def embedding_cosines(a:np.ndarray, b:np.ndarray) -> np.ndarray: # (n,) cosine o
     "The cosine similarity of matching rows of two embedding arrays."
     a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
     return (a * b).sum(1) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
-
-# %% ../nbs/13a_export.ipynb #0674f7b7
-def is_exported(path:str|Path) -> bool:
-    "Whether `path` is a file that `rupr_export` wrote (ONNX, or TorchScript with the metadata)."
-    path = Path(path)
-    if not path.is_file(): return False
-    if zipfile.is_zipfile(path):
-        with zipfile.ZipFile(path) as z: return any(n.endswith(f'extra/{META_KEY}.json') for n in z.namelist())
-    try: return bool(_metadata_text(path))
-    except Exception: return False
 
 # %% ../nbs/13a_export.ipynb #848afdc0
 class ExportedModule(torch.nn.Module):
