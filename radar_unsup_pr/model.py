@@ -238,7 +238,7 @@ def read_checkpoint(path:str|Path, # a checkpoint file, or a run folder holding 
         with torch.serialization.safe_globals([TorchVersion]):
             ck = torch.load(path, map_location='cpu', weights_only=True)
     except pickle.UnpicklingError as e:
-        if 'Weights only load failed' not in str(e): raise RadarError(f"{path}: unreadable checkpoint ({e})") from None
+        if 'Unsupported global' not in str(e): raise RadarError(f"{path}: unreadable checkpoint ({e})") from None
         what = str(e).split('Unsupported global: ')[-1].split(' was not')[0].split('\n')[0][:120]
         raise RadarError(f"{path}: refused: it holds objects, not plain data ({what}), and loading them could run "
                          f"code; {convert_hint(path)}") from None
