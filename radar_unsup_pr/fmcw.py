@@ -4,7 +4,7 @@
 
 # %% ../nbs/06_fmcw.ipynb #12c9c1a0
 from __future__ import annotations
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import numpy as np
 import cv2
 from fastcore.basics import patch
@@ -14,12 +14,12 @@ from .sensors import SENSORS
 from .world import World, OPAQUE, HEIGHT_UNIT
 
 # %% auto #0
-__all__ = ['VEHICLE_HEIGHT', 'SensorConfig', 'sensor_effects', 'sample_ranges', 'encoder_azimuths', 'Rays', 'cast_rays',
-           'ray_cells', 'Samples', 'gather_samples', 'reflectivity_lut', 'attenuation_lut', 'incidence_lut',
-           'clutter_falloff', 'world_returns', 'first_facades', 'facade_footprint', 'use_heights', 'sample_heights',
-           'elevation_shadow', 'hit_boxes', 'add_vehicles', 'transmission', 'range_loss', 'saturation_amplitude',
-           'strong_returns', 'multipath_ghosts', 'sidelobes', 'saturation_streaks', 'wrap_blur', 'beam_range_blur',
-           'speckle', 'near_field', 'noise_floor', 'quantise', 'invalid_azimuth', 'render_scan']
+__all__ = ['VEHICLE_HEIGHT', 'SensorConfig', 'sensor_effects', 'image_sensor', 'sample_ranges', 'encoder_azimuths', 'Rays',
+           'cast_rays', 'ray_cells', 'Samples', 'gather_samples', 'reflectivity_lut', 'attenuation_lut',
+           'incidence_lut', 'clutter_falloff', 'world_returns', 'first_facades', 'facade_footprint', 'use_heights',
+           'sample_heights', 'elevation_shadow', 'hit_boxes', 'add_vehicles', 'transmission', 'range_loss',
+           'saturation_amplitude', 'strong_returns', 'multipath_ghosts', 'sidelobes', 'saturation_streaks', 'wrap_blur',
+           'beam_range_blur', 'speckle', 'near_field', 'noise_floor', 'quantise', 'invalid_azimuth', 'render_scan']
 
 # %% ../nbs/06_fmcw.ipynb #79922c7a
 @dataclass
@@ -95,6 +95,21 @@ def check(self:SensorConfig):
 def sensor_effects() -> list:
     "The names of the sensor model's switches."
     return [k for k, v in SensorConfig.__dataclass_fields__.items() if v.type in (bool, 'bool')]
+
+# %% ../nbs/06_fmcw.ipynb #0a7766b9
+def image_sensor(sensor:SensorConfig,       # the sensor as it is
+                 max_range:float|None=None, # metres of range to render (None: all the sensor's)
+                 bin_size:float|None=None,  # metres per written bin (None: the sensor's resolution)
+                ) -> SensorConfig:          # the sensor rendering only that
+    "The sensor cut to the range an image needs, optionally rendered at a coarser bin size."
+    res = sensor.resolution if bin_size is None else float(bin_size)
+    if not res > 0: raise RadarError(f"bin_size must be > 0 m, got {bin_size}")
+    if max_range is not None and not max_range > 0: raise RadarError(f"max_range must be > 0 m, got {max_range}")
+    reach = sensor.range_m if max_range is None else min(float(max_range), sensor.range_m)
+    scale = sensor.resolution / res
+    return replace(sensor, resolution=res, bins=max(int(np.ceil(reach / res - 1e-9)), 1),
+                   range_step=max(int(round(sensor.range_step * scale)), 1),
+                   noise_blur=(sensor.noise_blur[0], sensor.noise_blur[1] * scale)).check()
 
 # %% ../nbs/06_fmcw.ipynb #40c786db
 def sample_ranges(sensor:SensorConfig,

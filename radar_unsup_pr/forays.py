@@ -18,8 +18,9 @@ from .poses import (Poses, read_ins, read_gps, read_radar_odometry, read_mulran_
                                   read_boreas_poses)
 
 # %% auto #0
-__all__ = ['POSE_SOURCES', 'LAYOUT_POSES', 'DROPPED', 'read_timestamps', 'foray_layout', 'list_scans', 'foray_sensor', 'Foray',
-           'png_size', 'foray_scan_shape', 'check_scan_shape', 'find_forays', 'check_same_sensor']
+__all__ = ['POSE_SOURCES', 'LAYOUT_POSES', 'DROPPED', 'read_timestamps', 'foray_layout', 'list_scans', 'foray_sensor',
+           'simulated_resolution', 'Foray', 'png_size', 'foray_scan_shape', 'check_scan_shape', 'find_forays',
+           'check_same_sensor']
 
 # %% ../nbs/03_forays.ipynb #50feefcd
 def _timestamp(path:Path, i:int, line:str) -> int:
@@ -159,16 +160,29 @@ def _pose_file(path:Path, choice:str, layout:str='oxford') -> tuple:
     raise RadarError(f"{path}: no pose file ({', '.join(sources[n][0] for n in names)}): positions are "
                      "needed for evaluation only, never for training")
 
+# %% ../nbs/03_forays.ipynb #d0862ed8
+def simulated_resolution(path:Path, # a foray's folder
+                        ) -> float|None: # metres per bin, None where nothing valid is recorded
+    "The metres per range bin of the sensor that the simulator recorded in the foray's `foray.json`, if any."
+    meta = Path(path)/'foray.json'
+    if not meta.is_file(): return None
+    try: s = json.loads(meta.read_text()).get('sensor')
+    except (ValueError, AttributeError): return None
+    r = s.get('resolution') if isinstance(s, dict) else None
+    return float(r) if isinstance(r, (int, float)) and not isinstance(r, bool) and r > 0 else None
+
 # %% ../nbs/03_forays.ipynb #4f7606d0
 class Foray:
     "One drive in a dataset's layout: scans by index, loaded lazily; positions from its pose files."
     def __init__(self, path:str|Path,         # the foray's folder
-                 resolution:float=RESOLUTION, # metres per range bin of its radar (a preset's replaces it)
+                 resolution:float|None=None,  # metres per range bin (None: `simulated_resolution`'s, else the
+                                              # CTS350-X's; a preset's replaces it)
                  poses:str='auto',            # 'auto' (INS, else GPS, else odometry), or one of those
                  sensor:str|Sensor|None=None, # a preset of `sensors.SENSORS` (default: see `foray_sensor`)
                 ):
         self.path = Path(path)
         if not self.path.is_dir(): raise RadarError(f"{self.path}: no such foray folder")
+        if resolution is None: resolution = simulated_resolution(self.path) or RESOLUTION
         self.resolution, self.pose_choice = float(resolution), poses
         self.layout = foray_layout(self.path) or 'oxford'
         sources = LAYOUT_POSES[self.layout]

@@ -15,14 +15,15 @@ from .sensors import get_sensor
 from .radar import save_scan
 from .poses import INS_COLUMNS, ODOMETRY_COLUMNS, read_ins, compose_se2, read_odometry
 from .world import WorldConfig, World, make_world, world_along, foray_world
-from .fmcw import SensorConfig, render_scan, sensor_effects
+from .fmcw import SensorConfig, render_scan, sensor_effects, image_sensor
 from .drive import DriveConfig, Trajectory, Vehicles, foray_path, drive, foray_vehicles, along_route
 
 # %% auto #0
 __all__ = ['ORIGIN_NE', 'T0_US', 'DEFAULT_FORAYS', 'DEFAULT_KM', 'TRAIN_LENGTH', 'QUERY_SAME', 'FORAY_FILES', 'read_trajectory',
            'write_ins', 'write_odometry', 'ForayPlan', 'plan_scans', 'foray_town', 'render_foray_scan', 'finish_foray',
            'query_turn', 'plan_foray', 'plan_world', 'plan_poses', 'render_forays', 'is_simulated', 'world_settings',
-           'simulate_world', 'simulate_along', 'preset_geometry', 'record_preset', 'rupr_simulate', 'main']
+           'simulate_world', 'simulate_along', 'preset_geometry', 'record_preset', 'fit_to_image', 'rupr_simulate',
+           'main']
 
 # %% ../nbs/08_simulate.ipynb #0b6d1a69
 def _odometry_trajectory(path):
@@ -417,16 +418,27 @@ def record_preset(forays:list, # folders written by the simulator
         d = json.loads(meta.read_text()) if meta.is_file() else {}
         meta.write_text(json.dumps(dict(d, sensor_preset=name), indent=1))
 
+# %% ../nbs/08_simulate.ipynb #4004b283
+def fit_to_image(sensor:SensorConfig,       # the sensor the flags give
+                 preset:str|None=None,      # the preset asked for (`--sensor`)
+                 max_range:float|None=None, # `--max-range`: metres of range to render (None: all)
+                 bin_size:float|None=None,  # `--bin-size`: metres per written bin (None: the sensor's)
+                ) -> SensorConfig:
+    "The sensor rendering only the range and resolution asked for; unchanged when neither is."
+    if max_range is None and bin_size is None: return sensor
+    if preset: raise RadarError(f"--max-range and --bin-size write Oxford-layout scans; not with --sensor {preset}")
+    return image_sensor(sensor, max_range, bin_size)
+
 # %% ../nbs/08_simulate.ipynb #912cad79
 def _run(out, forays, km, seed, force, workers, trajectory, max_scans, preset, bins, resolution, azimuths,
-         junctions, progress, off, train_length=TRAIN_LENGTH, town:dict|None=None):
+         junctions, progress, off, train_length=TRAIN_LENGTH, town:dict|None=None, fit:dict|None=None):
     "Check the flags and simulate; the foray folders written (with their sensor preset recorded)."
     bad = set(off) - set(sensor_effects())
     if bad: raise RadarError(f"unknown sensor effect(s) {sorted(bad)}; known: {sorted(sensor_effects())}")
     if workers < 0: raise RadarError(f"--workers must be >= 0, got {workers}")
     if max_scans is not None and max_scans < 1: raise RadarError(f"--max-scans must be >= 1, got {max_scans}")
     geometry = preset_geometry(preset, bins, resolution, azimuths)
-    sensor = SensorConfig(**geometry, **{k: False for k in off}).check()
+    sensor = fit_to_image(SensorConfig(**geometry, **{k: False for k in off}).check(), preset, **(fit or {}))
     wc = WorldConfig(km=km, junctions=junctions, **(town or {})).check()
     if trajectory: done = [simulate_along(trajectory, out, seed=seed, world_cfg=wc, sensor=sensor,
                                           max_scans=max_scans, force=force, workers=workers, progress=progress)[0]]
@@ -466,12 +478,15 @@ def rupr_simulate(out:str,           # output folder (must be empty unless --for
                   leaf_loss:float=0., # per foray, its trees have lost a share of their leaves drawn in [0, this]
                   facade_change:float=0., # per foray, the fraction of 10 m squares of facade it finds changed
                   furniture_change:float=0., # per foray, the fraction of poles, signs and bollards it finds gone
+                  max_range:float=None, # render only the bins out to this range (m; default: all the sensor's)
+                  bin_size:float=None, # metres per written range bin (default: the sensor's; the images' for speed)
                  ):
     "Simulate radar forays through a synthetic town, in the Oxford Radar RobotCar layout."
     with command_errors('rupr_simulate'):
         done = _run_cleanly(out, forays, km, seed, force, workers, trajectory, max_scans, sensor, bins,
                             resolution, azimuths, junctions, progress, off or [], train_length,
-                            dict(leaf_loss=leaf_loss, facade_change=facade_change, furniture_change=furniture_change))
+                            dict(leaf_loss=leaf_loss, facade_change=facade_change, furniture_change=furniture_change),
+                            dict(max_range=max_range, bin_size=bin_size))
     print(f"wrote {len(done)} forays to {out}: {', '.join(p.name for p in done)}")
     return done
 
