@@ -4,23 +4,25 @@
 
 # %% ../nbs/14_embed.ipynb #85ff3f97
 from __future__ import annotations
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 import hashlib, json, os, sys, warnings
 import numpy as np
 import torch
+import torch.nn.functional as F
 from tqdm import tqdm
 from .core import RadarError, write_atomic
 from .radar import RadarScan
 from .cache import ForayCache, ImageGeometry, resample_scan
-from .model import load_encoder
+from .model import load_encoder, quarter_turns
 from .export import is_export, ExportedModule
 from .forays import LAYOUT_POSES
 
 # %% auto #0
-__all__ = ['Embeddings', 'check_embeddings', 'save_embeddings', 'load_embeddings', 'load_model', 'scan_images', 'embed_batches',
-           'embed_scans', 'foray_positions', 'file_digest', 'model_digest', 'pose_source', 'foray_fingerprint',
-           'embedding_key', 'stale_reason', 'saved_embeddings', 'embed_foray']
+__all__ = ['FEATURES', 'Embeddings', 'check_embeddings', 'save_embeddings', 'load_embeddings', 'load_model', 'scan_images',
+           'embed_batches', 'embed_scans', 'foray_positions', 'file_digest', 'model_digest', 'pose_source',
+           'foray_fingerprint', 'embedding_key', 'stale_reason', 'saved_embeddings', 'embed_foray', 'TrunkFeatures',
+           'Whitening', 'fit_whitening', 'whiten_embeddings', 'encoder_features', 'whiten_to_map']
 
 # %% ../nbs/14_embed.ipynb #c0b5dd01
 @dataclass
@@ -277,3 +279,88 @@ def embed_foray(checkpoint,                # checkpoint path / run folder, or a 
     e = Embeddings(emb, cache.timestamps[keep], xy[keep], foray.name, name, keep, key)
     if out is not None: save_embeddings(out, e)
     return e
+
+# %% ../nbs/14_embed.ipynb #605820a8
+class TrunkFeatures(torch.nn.Module):
+    "An encoder's pooled trunk features, before its head, L2-normalised: the pre-projection representation."
+    def __init__(self, encoder:torch.nn.Module): # a `model.RadarEncoder`
+        super().__init__()
+        self.encoder, self.geometry = encoder, getattr(encoder, 'geometry', None)
+
+    @property
+    def init_kwargs(self) -> dict: return dict(self.encoder.init_kwargs, features='trunk')
+
+    def pooled(self, x:torch.Tensor) -> torch.Tensor: # (n, 1, H, W) images -> (n, C) unit-norm features
+        "The trunk's globally pooled features of the images as they are."
+        e = self.encoder
+        x = e.standardise(x)
+        h = e.features(x.expand(-1, 3, -1, -1) if e.rgb else x)
+        return F.normalize((h.mean((2, 3)) if e.pool == 'avg' else h.amax((2, 3))).float(), dim=1)
+
+    def forward(self, x:torch.Tensor) -> torch.Tensor: # (n, 1, H, W) images -> (n, C)
+        "Features; in eval mode with the encoder's `turns` > 1, their normalised mean over the turns."
+        t = self.encoder.turns
+        if self.training or t == 1: return self.pooled(x)
+        z = self.pooled(torch.cat([quarter_turns(x, k * 4 // t) for k in range(t)]))
+        return F.normalize(z.view(t, -1, z.shape[1]).mean(0), dim=1)
+
+# %% ../nbs/14_embed.ipynb #8809a667
+@dataclass
+class Whitening:
+    "A PCA whitening: centre by `mean`, project by `proj` (axes scaled by 1 / standard deviation), L2-normalise."
+    mean: np.ndarray   # (D,) the fitted embeddings' mean
+    proj: np.ndarray   # (D, dim) principal axes divided by their standard deviations
+
+    def __call__(self, emb:np.ndarray) -> np.ndarray: # (N, D) -> (N, dim) float32, unit norm
+        z = (np.asarray(emb, np.float64) - self.mean) @ self.proj
+        return (z / np.maximum(np.linalg.norm(z, axis=1, keepdims=True), 1e-12)).astype(np.float32)
+
+# %% ../nbs/14_embed.ipynb #ea00a0bb
+def fit_whitening(emb:np.ndarray, # (N, D) embeddings to fit on (the map's own: no positions needed)
+                  dim:int,        # dimensions kept, 1 <= dim <= min(N - 1, D)
+                  eps:float=1e-6, # added to each standard deviation
+                 ) -> Whitening:
+    "The PCA whitening of `emb` to its first `dim` principal axes."
+    x = np.asarray(emb, np.float64)
+    if x.ndim != 2 or not 1 <= int(dim) <= min(len(x) - 1, x.shape[1]):
+        raise RadarError(f"fit_whitening: dim must be in [1, min(N - 1, D)] for {x.shape} embeddings, got {dim}")
+    mean = x.mean(0)
+    _, s, vt = np.linalg.svd(x - mean, full_matrices=False)
+    std = s[:int(dim)] / np.sqrt(len(x) - 1)
+    return Whitening(mean, vt[:int(dim)].T / (std + eps))
+
+# %% ../nbs/14_embed.ipynb #3b41976f
+def whiten_embeddings(e:Embeddings,  # a foray's embeddings
+                      w:Whitening,   # fitted on the map's (`fit_whitening`)
+                      tag:str='',    # appended to the checkpoint's name (default: 'whitened to <dim>')
+                     ) -> Embeddings:
+    "`e` through the whitening `w`, its key and name saying so (whitened embeddings are never saved as the raw)."
+    tag = tag or f"whitened to {w.proj.shape[1]}"
+    key = None if e.key is None else dict(e.key, whitening=tag)
+    return replace(e, emb=w(e.emb), checkpoint=f"{e.checkpoint} ({tag})", key=key)
+
+# %% ../nbs/14_embed.ipynb #50d2033c
+FEATURES = ('head', 'trunk')   # what an encoder embeds with: its head's output, or its trunk's pooled features
+
+def encoder_features(checkpoint,          # a checkpoint path, a run folder, or a `torch.nn.Module`
+                     features:str='head', # one of `FEATURES`
+                     device=None,         # torch device (default: CUDA when present)
+                    ):                    # `checkpoint` itself for 'head'; else a `TrunkFeatures` module
+    "What to embed with: the checkpoint as it is ('head'), or its trunk's pooled features ('trunk')."
+    if features not in FEATURES: raise RadarError(f"features must be one of {', '.join(FEATURES)}, got {features!r}")
+    if features == 'head': return checkpoint
+    model, geometry, _ = load_model(checkpoint, device)
+    tf = TrunkFeatures(model)
+    tf.geometry = geometry or tf.geometry
+    return tf
+
+# %% ../nbs/14_embed.ipynb #f13794c4
+def whiten_to_map(query:Embeddings, # the query's embeddings (may be `db` itself: loop closure)
+                  db:Embeddings,    # the map's, which the whitening is fitted on
+                  dim:int|None,     # dimensions kept (None: no whitening)
+                 ) -> tuple:        # (query, db), whitened
+    "Query and map through the PCA whitening fitted on the map's own embeddings (unsupervised)."
+    if dim is None: return query, db
+    w = fit_whitening(db.emb, dim)
+    dbw = whiten_embeddings(db, w)
+    return (dbw if query is db else whiten_embeddings(query, w)), dbw

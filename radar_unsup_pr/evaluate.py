@@ -16,6 +16,7 @@ from .cache import ImageGeometry
 from .model import check_device
 from .embed import (Embeddings, embed_foray, load_model, save_embeddings, saved_embeddings,
                                   embedding_key, model_digest, file_digest)
+from .embed import FEATURES, encoder_features, whiten_to_map
 from .metrics import (place_metrics, recall_at_n, UndefinedRecallWarning, PRCurve, jsonable, numeric_keys,
                                     save_metrics, load_metrics, Protocol, PAPER_PROTOCOL, LOOP_CLOSURE_S)
 from .baselines import BASELINES, baseline_metric, check_baseline, fits_on_map, foray_descriptors
@@ -28,10 +29,10 @@ __all__ = ['EVAL_MANIFEST', 'EVAL_FILES', 'CONDITION_COLUMNS', 'REPORTS', 'perce
            'metrics_title', 'write_figures', 'evaluate_embeddings', 'embeddings_file', 'foray_embeddings',
            'collect_results', 'is_evaluation', 'check_eval_out', 'make_out', 'check_positions', 'check_evaluation',
            'loop_closure_exclusion', 'baseline_geometry', 'direction_masks', 'recall_by_direction',
-           'add_sequence_results', 'score_pair', 'score_forays', 'evaluation_markdown', 'evaluate_forays', 'base_row',
-           'pair_row', 'protocol_summary', 'condition_summary', 'table_markdown', 'summary_markdown',
-           'write_protocol_results', 'protocol_forays', 'evaluate_protocol', 'flags_protocol', 'flags_geometry',
-           'report_protocol', 'rupr_evaluate', 'main']
+           'add_sequence_results', 'score_pair', 'score_forays', 'evaluation_markdown', 'representation_tag',
+           'evaluate_forays', 'base_row', 'pair_row', 'protocol_summary', 'condition_summary', 'table_markdown',
+           'summary_markdown', 'write_protocol_results', 'protocol_forays', 'evaluate_protocol', 'flags_protocol',
+           'flags_geometry', 'report_protocol', 'rupr_evaluate', 'main']
 
 # %% ../nbs/19_evaluate.ipynb #00a95099
 def percent(v) -> str:
@@ -327,6 +328,16 @@ def evaluation_markdown(res:dict) -> str: # results of `evaluate_forays`
     k = res['sequence']['seq_len']
     return md + '\n' + sequence_markdown(res['sequence'], f'Single scans and sequences of {k}')
 
+# %% ../nbs/19_evaluate.ipynb #2cf7a37e
+def representation_tag(features:str='head', # `embed.FEATURES`
+                       whiten:int|None=None, # whitening dimensions (None: none)
+                      ) -> str:             # '' for the defaults
+    "What an evaluation's name adds for a representation other than the head's output as it is."
+    if features not in FEATURES: raise RadarError(f"--features must be one of {', '.join(FEATURES)}, got {features!r}")
+    if whiten is not None and not (isinstance(whiten, int) and whiten >= 1):
+        raise RadarError(f"--whiten must be an integer >= 1, got {whiten!r}")
+    return ('' if features == 'head' else f' ({features} features)') + ('' if whiten is None else f' (whitened to {whiten})')
+
 # %% ../nbs/19_evaluate.ipynb #06a21192
 @delegates(foray_embeddings, but=['foray', 'map_foray'])
 def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
@@ -335,6 +346,8 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
                     match_precision:float=0.8,      # precision of the ball-search match matrix (Fig. 2c)
                     figures:bool=True,              # draw the figures
                     force:bool=False,               # write into a folder rupr_evaluate did not write
+                    features:str='head',            # embed with the head's output, or the trunk's ('trunk')
+                    whiten:int|None=None,           # PCA-whiten to this many dimensions, fitted on the map
                     **kwargs,                       # `foray_embeddings`: checkpoint or baseline, folder (default
                    ) -> dict:                       # OUT/embeddings), geometry (of baselines), device...
     "What `rupr_evaluate` does; raises `RadarError` on bad input, before anything is created."
@@ -349,9 +362,13 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
     checkpoint, baseline = kwargs.get('checkpoint'), kwargs.get('baseline')
     if baseline is not None: check_baseline(baseline)   # an unknown name fails before any work
     elif checkpoint is not None: model_digest(checkpoint)  # so does a missing checkpoint
+    tag = representation_tag(features, whiten)      # bad settings fail before any work too
+    if baseline is not None and features != 'head': raise RadarError('--features is for checkpoints, not baselines')
     geometry = None if baseline is None else baseline_geometry(checkpoint, kwargs.get('geometry'))
     ekw = dict(kwargs, folder=Path(kwargs.get('folder') or out/'embeddings'), geometry=geometry)
-    name = f'baseline {baseline}' if baseline else Path(checkpoint).name
+    if features != 'head':                          # the trunk's, never over the head's saved embeddings
+        ekw.update(folder=ekw['folder']/features, checkpoint=encoder_features(checkpoint, features, kwargs.get('device')))
+    name = (f'baseline {baseline}' if baseline else Path(checkpoint).name) + tag
     new = not out.exists()
     try:
         with locked(make_out(out)):
@@ -359,6 +376,7 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
             for f in ('metrics.json', 'metrics.md'): (out/f).unlink(missing_ok=True)  # none left from before
             db = foray_embeddings(mp, map_foray=mp, **ekw)
             q = db if same else foray_embeddings(qp, map_foray=mp, **ekw)
+            q, db = whiten_to_map(q, db, whiten)
             return score_forays(q, db, qp, mp, out, protocol, baseline, name, seq, match_precision=match_precision,
                                 figures=figures)
     finally:
@@ -571,6 +589,8 @@ def rupr_evaluate(map:Param('the map (database) foray folder (or give --data)', 
                   seq:int=None,             # also match sequences of SEQ scans: single scans beside them, per direction
                   quiet:bool=False,         # no progress bars
                   force:bool=False,         # write into a folder rupr_evaluate did not write (replacing none of its files)
+                  features:str='head',      # embed with the head's output ('head') or the trunk's pooled features ('trunk')
+                  whiten:int=None,          # PCA-whiten to this many dimensions, fitted on the map's own embeddings
                  ):
     "Place-recognition metrics and figures of a checkpoint or a baseline: a query foray against a map foray."
     with warnings.catch_warnings(record=True) as caught:
@@ -581,8 +601,11 @@ def rupr_evaluate(map:Param('the map (database) foray folder (or give --data)', 
             ekw = dict(weights=weights, geometry=flags_geometry(cart_width, cart_resolution), batch_size=batch_size,
                        device=device, cache_dir=cache_dir, progress=not quiet)
             if data is not None or map is None or query is None:
+                if features != 'head' or whiten is not None:
+                    raise RadarError("--features and --whiten score one --map and --query, not a protocol's pairs")
                 return report_protocol(p, data, out, checkpoint, baseline, protocol, caught, force, **ekw)
-            res = evaluate_forays(map, query, out, p, seq, match_precision, figures, force, checkpoint=checkpoint,
+            res = evaluate_forays(map, query, out, p, seq, match_precision, figures, force, features, whiten,
+                                  checkpoint=checkpoint,
                                   baseline=baseline, folder=embeddings, **ekw)
     for w in caught: print(f"rupr_evaluate: warning: {w.message}", file=sys.stderr)
     print(evaluation_markdown(res))   # this run's results, whatever another process wrote since

@@ -99,6 +99,16 @@ def test_cli_checkpoint_reuses_embeddings(forays, checkpoint, tmp_path):
     for n in range(1, 26): assert 0 <= res['recall_at_n'][str(n)] <= 1
 
 
+def test_cli_trunk_features_and_whitening(forays, checkpoint, tmp_path):
+    out = tmp_path/'rep'
+    res = cli(args(forays, out, '--checkpoint', str(checkpoint), '--features', 'trunk', '--whiten', '8', '--no-figures'))
+    e = load_embeddings(out/'embeddings'/'trunk'/'map.npz')
+    assert e.emb.shape == (N, 512 // 16)                   # the trunk's pooled features, saved apart from the head's
+    assert not (out/'embeddings'/'map.npz').exists()
+    assert res['evaluated'].endswith('(trunk features) (whitened to 8)')
+    for n in range(1, 26): assert 0 <= res['recall_at_n'][str(n)] <= 1
+
+
 def test_cli_loop_closure_default_exclusion(forays, tmp_path):
     out = tmp_path/'lc'
     a = ['--map', str(forays['map'].path), '--query', str(forays['map'].path), '--out', str(out), '--cache-dir', str(forays['cache']),
@@ -130,6 +140,9 @@ def test_cli_query_never_within_radius_warns(forays, tmp_path, capsys):
     (['--baseline', 'vgg19_imagenet'], 'needs a local torchvision VGG-19 weights file'),
     (['--checkpoint', '/nonexistent/run'], 'no such checkpoint'),
     ([], 'give --checkpoint or --baseline'),
+    (['--baseline', 'raw', '--features', 'trunk'], '--features is for checkpoints, not baselines'),
+    (['--baseline', 'raw', '--features', 'neck'], '--features must be one of head, trunk'),
+    (['--baseline', 'raw', '--whiten', '0'], '--whiten must be an integer >= 1'),
 ])
 def test_cli_bad_input(forays, tmp_path, capsys, extra, msg):
     with pytest.raises(SystemExit) as ex: main(args(forays, tmp_path/'bad', *extra))
