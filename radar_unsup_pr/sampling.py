@@ -13,7 +13,7 @@ from .core import RadarError
 
 # %% auto #0
 __all__ = ['VARIANTS', 'check_variant', 'SamplerSettings', 'nearest_index', 'seconds_us', 'pin', 'partners', 'drawable',
-           'instance_pool', 'Batch', 'InstanceSampler', 'load_batch']
+           'instance_pool', 'Batch', 'InstanceSampler', 'translate_images', 'load_batch']
 
 # %% ../nbs/10_sampling.ipynb #84464e31
 # variant -> (pin the positive 2 s later, spin, pin a true negative 6 s later + its augmentation)
@@ -40,6 +40,8 @@ class SamplerSettings:
     spin_range: float = 2 * np.pi    # spins are uniform in [0, spin_range) radians
     spin_which: str = 'positive'     # step 3 spins the 'positive', the 'instance', or 'either' (at random)
     tolerance: float = 0.5           # seconds a pinned scan may be from its wanted time
+    shift: float = 0.0               # metres: every image translated by up to this much in x and y (0: none,
+                                     # the paper); no poses needed
 
 # %% ../nbs/10_sampling.ipynb #f17df77e
 def _finite(v) -> bool: return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) \
@@ -53,7 +55,8 @@ def problems(self:SamplerSettings) -> list:
               ('spin_range', _finite(self.spin_range) and self.spin_range >= 0, "a finite number of radians >= 0"),
               ('spin_which', self.spin_which in ('positive', 'instance', 'either'),
                "'positive', 'instance' or 'either'"),
-              ('tolerance', _finite(self.tolerance) and self.tolerance >= 0, "a finite number of seconds >= 0")]
+              ('tolerance', _finite(self.tolerance) and self.tolerance >= 0, "a finite number of seconds >= 0"),
+              ('shift', _finite(self.shift) and self.shift >= 0, "a finite number of metres >= 0")]
     bad = [f"{k}={getattr(self, k)!r} (must be {want})" for k, ok, want in checks if not ok]
     neg, pos = self.negative_offset, self.positive_offset
     if not (_finite(neg) and (not _finite(pos) or neg > pos)):
@@ -139,6 +142,7 @@ class Batch:
     angle: np.ndarray   # (2n,) spin in radians (0 = not spun)
     role: list          # (2n,) 'instance', 'positive', 'negative', 'negative aug'
     n_pairs: int        # n: pairs in the loss (B, or 2B for vTR2)
+    shift: np.ndarray|None = None # (2n, 2) metres each image is translated by (rows, columns); None: none
 
     def __len__(self): return len(self.scan)
 
@@ -226,6 +230,13 @@ def _negatives(self:InstanceSampler, t:list, i:np.ndarray, rng:np.random.Generat
     aug = pin(t, neg, -seconds_us(s.positive_offset))
     return neg, aug, rng.uniform(0, s.spin_range, len(i))
 
+# %% ../nbs/10_sampling.ipynb #948f3146
+@patch
+def _shifts(self:InstanceSampler, epoch:int, step:int, n:int) -> np.ndarray|None:
+    "(n, 2) offsets in metres, uniform in [-shift, shift] per axis, of batch `step` of `epoch` (None: no shift)."
+    s = self.settings.shift
+    return self._rng(epoch, step, self.rank, 2).uniform(-s, s, (n, 2)) if s > 0 else None
+
 # %% ../nbs/10_sampling.ipynb #63fcbf49
 @patch
 def batch(self:InstanceSampler, epoch:int, # epoch number (from 0)
@@ -247,7 +258,7 @@ def batch(self:InstanceSampler, epoch:int, # epoch number (from 0)
         second_s, second_a, roles2 = second_s + [aug], second_a + [aug_ang], roles2 + ['negative aug'] * B
     ff = np.concatenate([f] * len(first_s))
     scan, angle = np.concatenate(first_s + second_s), np.concatenate(first_a + second_a)
-    return Batch(np.concatenate([ff, ff]), scan, angle, roles1 + roles2, len(ff))
+    return Batch(np.concatenate([ff, ff]), scan, angle, roles1 + roles2, len(ff), self._shifts(epoch, step, len(scan)))
 
 # %% ../nbs/10_sampling.ipynb #54ca5c98
 @patch
@@ -263,9 +274,20 @@ def from_state_dict(cls:InstanceSampler, timestamps:list, # per foray: the times
                     **kw,                                   # ok, names, rank
                    ) -> InstanceSampler:
     "The sampler whose `state_dict` is `sd`, over the same timestamps."
-    settings = SamplerSettings(**{f.name: sd[f.name] for f in fields(SamplerSettings)})
+    settings = SamplerSettings(**{f.name: sd.get(f.name, f.default) for f in fields(SamplerSettings)})  # older: defaults
     return cls(timestamps, sd['variant'], sd['batch_size'], settings, seed=sd['seed'], world_size=sd['world_size'],
                **kw)
+
+# %% ../nbs/10_sampling.ipynb #6b593dcf
+def translate_images(x:torch.Tensor,  # (n, C, W, W) images
+                     px:np.ndarray,   # (n, 2) integer pixels to move each by (rows, columns)
+                    ) -> torch.Tensor: # (n, C, W, W): moved, what enters from outside the image is zero
+    "Each image translated by its own whole number of pixels, as if the sensor had stood elsewhere."
+    out, W, H = torch.zeros_like(x), x.shape[-1], x.shape[-2]
+    for k, (dr, dc) in enumerate(np.asarray(px, int)):
+        r0, r1, c0, c1 = max(dr, 0), H + min(dr, 0), max(dc, 0), W + min(dc, 0)
+        if r0 < r1 and c0 < c1: out[k, :, r0:r1, c0:c1] = x[k, :, r0 - dr:r1 - dr, c0 - dc:c1 - dc]
+    return out
 
 # %% ../nbs/10_sampling.ipynb #c6cbec4a
 def load_batch(caches:list,                     # per foray: a `ForayCache`
@@ -278,4 +300,6 @@ def load_batch(caches:list,                     # per foray: a `ForayCache`
         rows = np.flatnonzero(batch.foray == k)
         imgs = caches[k].images(batch.scan[rows], batch.angle[rows], device=device)
         for r, im in zip(rows, imgs): out[r] = im
-    return torch.stack(out)
+    x = torch.stack(out)
+    if batch.shift is None: return x
+    return translate_images(x, np.rint(batch.shift / caches[0].geometry.cart_resolution).astype(int))

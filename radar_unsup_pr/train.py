@@ -78,6 +78,7 @@ class TrainConfig(Profile):
     spin_range: float = SamplerSettings.spin_range           # spins and tolerance, kept flat here so that
     spin_which: str = SamplerSettings.spin_which             # `config.json` and checkpoints name them as
     tolerance: float = SamplerSettings.tolerance             # `--set` does
+    shift: float = SamplerSettings.shift                     # (translation augmentation: 0, none)
     pool: str = 'avg'                   # global pooling of the encoder
     pretrained: str|None = None         # torchvision VGG-19 state dict to start from (channel_div=1 only)
     cache_dir: str|None = None          # where polar caches go (default ~/.cache/radar_unsup_pr)
