@@ -20,7 +20,7 @@ from .cache import ForayCache, ImageGeometry
 from .sampling import InstanceSampler, SamplerSettings, Batch, load_batch, check_variant
 from .model import (RadarEncoder, build_encoder, encoder_checkpoint, read_checkpoint, INPUT_NORMS,
                                   save_checkpoint_file)
-from .loss import isif_loss
+from .loss import isif_loss, variance_term
 from .health import HEALTH, CollapseWarning, health_batch, health_of, warn_collapse
 from .distributed import DEVICES, Dist, start_process
 from .schedule import SCHEDULES, lr_at
@@ -79,6 +79,7 @@ class TrainConfig(Profile):
     spin_which: str = SamplerSettings.spin_which             # `config.json` and checkpoints name them as
     tolerance: float = SamplerSettings.tolerance             # `--set` does
     shift: float = SamplerSettings.shift                     # (translation augmentation: 0, none)
+    variance_weight: float = 0.0        # weight of a VICReg-style variance term added to the loss (0: none)
     pool: str = 'avg'                   # global pooling of the encoder
     pretrained: str|None = None         # torchvision VGG-19 state dict to start from (channel_div=1 only)
     cache_dir: str|None = None          # where polar caches go (default ~/.cache/radar_unsup_pr)
@@ -121,6 +122,7 @@ CHECKS = {   # setting -> (test of its value, what it must be); the sampler's ar
     'channel_div': (lambda v: _is_int(v) and v >= 1, "an integer >= 1"),
     'dim': (lambda v: _is_int(v) and v >= 1, "an integer >= 1"),
     'temperature': (lambda v: _is_num(v) and v > 0, "a finite number > 0"),
+    'variance_weight': (lambda v: _is_num(v) and v >= 0, "a finite number >= 0"),
     'seed': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
     'steps': (lambda v: v is None or (_is_int(v) and v >= 1), "an integer >= 1 (or none)"),
     'epoch_steps': (lambda v: v is None or (_is_int(v) and v >= 1), "an integer >= 1 (or none)"),
@@ -370,6 +372,7 @@ def train_step(run:Run, x:torch.Tensor, # the batch's images
     with torch.autocast('cuda', dtype=torch.bfloat16, enabled=run.amp):
         z = run.net(x)
     loss = isif_loss(z, run.cfg.temperature)
+    if run.cfg.variance_weight: loss = loss + run.cfg.variance_weight * variance_term(z)
     lv = loss.detach().clone()
     if run.d.world > 1:
         dist.all_reduce(lv)
