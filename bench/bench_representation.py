@@ -38,21 +38,26 @@ if __name__ == '__main__':
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument('--map', required=True); ap.add_argument('--query', required=True)
     ap.add_argument('--checkpoint', required=True); ap.add_argument('--embeddings', required=True)
+    ap.add_argument('--other', action='append', default=[], metavar='CHECKPOINT:EMBEDDINGS',
+                    help="another checkpoint (with its embeddings folder) compared on the same queries, head and trunk")
     ap.add_argument('--dims', default='16,32,64'); ap.add_argument('--cache-dir', default=None); ap.add_argument('--radius', type=float, default=25.0)
     a = ap.parse_args()
     mp, qp = Foray(a.map), Foray(a.query)
     reps = representations(mp, qp, a.checkpoint, a.embeddings, [int(d) for d in a.dims.split(',')],
                            cache_dir=a.cache_dir)
+    for o in a.other:
+        ck, folder = o.split(':')
+        for k, v in representations(mp, qp, ck, folder, [], cache_dir=a.cache_dir).items(): reps[f"{Path(ck).name}: {k}"] = v
     q0, db0 = reps['head']
     same = travel_directions(q0.xy, qp.headings[q0.index], db0.xy, mp.headings[db0.index])
     H = {k: hits(q, db, a.radius) for k, (q, db) in reps.items()}
     unc = importlib.util.find_spec('radar_unsup_pr.uncertainty')
     if unc: from radar_unsup_pr.uncertainty import paired_difference, verdict
-    print(f"{'representation':26s} {'dim':>4s} {'eff. rank':>9s} {'R@1 all':>8s} {'same':>6s} {'rev.':>6s}  "
+    print(f"{'representation':34s} {'dim':>4s} {'eff. rank':>9s} {'R@1 all':>8s} {'same':>6s} {'rev.':>6s}  "
           f"{'all - head [95 %]' if unc else '(no uncertainty chapter: no intervals)'}")
     for k, (q, db) in reps.items():
         iv = paired_difference(H[k], H['head']) if unc else None
         d = f"{100 * iv.estimate:+5.1f} [{100 * iv.lo:+5.1f}, {100 * iv.hi:+5.1f}] {verdict(iv)}" if iv else ''
-        print(f"{k:26s} {db.emb.shape[1]:4d} {effective_rank(db.emb):9.1f} {recall(H[k]):8.1f} "
+        print(f"{k:34s} {db.emb.shape[1]:4d} {effective_rank(db.emb):9.1f} {recall(H[k]):8.1f} "
               f"{recall(H[k], same):6.1f} {recall(H[k], ~same):6.1f}  {d}")
     print(f"queries: {len(q0)} ({same.sum()} same direction, {(~same).sum()} reversed); map {len(db0)} scans")
