@@ -8,13 +8,13 @@ import numpy as np
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.embed import encoder_features, whiten_to_map
 from radar_unsup_pr.evaluate import foray_embeddings
-from radar_unsup_pr.metrics import check_pairs, nearest_true_rank
+from radar_unsup_pr.metrics import check_pairs, nearest_true_rank, PAPER_PROTOCOL
 from radar_unsup_pr.localise import travel_directions
 from radar_unsup_pr.loss import effective_rank
 
-def hits(q, db, radius=25.0):
+def hits(q, db, protocol=PAPER_PROTOCOL):
     "(n_q,) 1 where the nearest map scan is a true place, 0 where not, NaN where the query has none."
-    rank = nearest_true_rank(check_pairs(q.emb, db.emb, q.xy, db.xy), radius)
+    rank = nearest_true_rank(check_pairs(q.emb, db.emb, q.xy, db.xy, protocol=protocol), protocol)
     return np.where(rank < 0, np.nan, (rank < 1).astype(float))
 
 def recall(h, mask=None):
@@ -40,7 +40,7 @@ if __name__ == '__main__':
     ap.add_argument('--checkpoint', required=True); ap.add_argument('--embeddings', required=True)
     ap.add_argument('--other', action='append', default=[], metavar='CHECKPOINT:EMBEDDINGS',
                     help="another checkpoint (with its embeddings folder) compared on the same queries, head and trunk")
-    ap.add_argument('--dims', default='16,32,64'); ap.add_argument('--cache-dir', default=None); ap.add_argument('--radius', type=float, default=25.0)
+    ap.add_argument('--dims', default='16,32,64'); ap.add_argument('--cache-dir', default=None); ap.add_argument('--radius', type=float, default=PAPER_PROTOCOL.radius)
     a = ap.parse_args()
     mp, qp = Foray(a.map), Foray(a.query)
     reps = representations(mp, qp, a.checkpoint, a.embeddings, [int(d) for d in a.dims.split(',')],
@@ -50,7 +50,7 @@ if __name__ == '__main__':
         for k, v in representations(mp, qp, ck, folder, [], cache_dir=a.cache_dir).items(): reps[f"{Path(ck).name}: {k}"] = v
     q0, db0 = reps['head']
     same = travel_directions(q0.xy, qp.headings[q0.index], db0.xy, mp.headings[db0.index])
-    H = {k: hits(q, db, a.radius) for k, (q, db) in reps.items()}
+    H = {k: hits(q, db, PAPER_PROTOCOL.but(radius=a.radius)) for k, (q, db) in reps.items()}
     unc = importlib.util.find_spec('radar_unsup_pr.uncertainty')
     if unc: from radar_unsup_pr.uncertainty import paired_difference, verdict
     print(f"{'representation':34s} {'dim':>4s} {'eff. rank':>9s} {'R@1 all':>8s} {'same':>6s} {'rev.':>6s}  "
