@@ -66,7 +66,9 @@ def test_refuses_non_empty_out(tmp_path):
 @pytest.mark.parametrize('args, msg', [(['--forays', '0'], 'at least 3'), (['--forays', '2'], 'at least 3'),
                                        (['--km', '-1'], 'km'), (['--resolution', '0'], 'resolution'),
                                        (['--off', 'nonsense'], 'unknown sensor effect'),
-                                       (['--leaf-loss', '-0.1'], 'leaf_loss must be in [0, 1]')])
+                                       (['--leaf-loss', '-0.1'], 'leaf_loss must be in [0, 1]'),
+                                       (['--max-range', '-1'], 'max_range must be > 0 m'),
+                                       (['--bin-size', '0'], 'bin_size must be > 0 m')])
 def test_bad_parameters(tmp_path, args, msg, capsys):
     out = tmp_path / 'w'
     with pytest.raises(SystemExit): main([str(out), *TINY, *args])
