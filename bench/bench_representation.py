@@ -54,10 +54,10 @@ if __name__ == '__main__':
     unc = importlib.util.find_spec('radar_unsup_pr.uncertainty')
     if unc: from radar_unsup_pr.uncertainty import paired_difference, verdict
     print(f"{'representation':34s} {'dim':>4s} {'eff. rank':>9s} {'R@1 all':>8s} {'same':>6s} {'rev.':>6s}  "
-          f"{'all - head [95 %]' if unc else '(no uncertainty chapter: no intervals)'}")
+          f"{'all - head [95 %]           reversed - head [95 %]' if unc else '(no uncertainty chapter: no intervals)'}")
     for k, (q, db) in reps.items():
-        iv = paired_difference(H[k], H['head']) if unc else None
-        d = f"{100 * iv.estimate:+5.1f} [{100 * iv.lo:+5.1f}, {100 * iv.hi:+5.1f}] {verdict(iv)}" if iv else ''
+        ivs = [paired_difference(H[k][m], H['head'][m]) for m in (slice(None), ~same)] if unc else []
+        d = '   '.join(f"{100 * iv.estimate:+5.1f} [{100 * iv.lo:+5.1f}, {100 * iv.hi:+5.1f}] {verdict(iv)}" for iv in ivs)
         print(f"{k:34s} {db.emb.shape[1]:4d} {effective_rank(db.emb):9.1f} {recall(H[k]):8.1f} "
               f"{recall(H[k], same):6.1f} {recall(H[k], ~same):6.1f}  {d}")
     print(f"queries: {len(q0)} ({same.sum()} same direction, {(~same).sum()} reversed); map {len(db0)} scans")
