@@ -209,13 +209,14 @@ VLAD_SAMPLES = 60_000      # map azimuths the codebook is fitted on (a seeded sa
 
 # %% ../nbs/17_baselines.ipynb #f96ee086
 def vlad_geometry(foray,               # a `Foray` (its sensor gives the range; the CTS350-X's without one)
-                  n_azimuths:int=400,  # rows of the uniform azimuth grid
+                  geometry:ImageGeometry=ImageGeometry(), # the evaluation's images: their azimuth grid is kept
                  ) -> ImageGeometry:
-    "The polar cache (R)adVLAD reads: the sensor's whole range area-averaged to `VLAD_BINS` bins."
+    "The polar cache (R)adVLAD reads, derived from the evaluation's images: the whole range in `VLAD_BINS` bins."
     sensor = getattr(foray, 'sensor', None)
     max_range = (sensor or SENSORS['oxford']).max_range
     bin_size = max_range / VLAD_BINS
-    return ImageGeometry(max_range=bin_size * (VLAD_BINS - 0.5), bin_size=bin_size, n_azimuths=n_azimuths)
+    return ImageGeometry(max_range=bin_size * (VLAD_BINS - 0.5), bin_size=bin_size,
+                         n_azimuths=geometry.n_azimuths)
 
 # %% ../nbs/17_baselines.ipynb #1cae2d3b
 def azimuth_descriptors(polar:np.ndarray,    # (..., R) polar power, R bins over the whole range
@@ -371,12 +372,12 @@ def foray_descriptors(name:str,      # a name from `BASELINES`
     vlad_kind = check_baseline(name) in ('radvlad', 'fft_radvlad')
     if vlad_kind and map_foray is None:
         raise RadarError(f"{name} fits its codebook on the map: give the map foray (map_foray=)")
-    g = vlad_geometry(foray, geometry.n_azimuths) if vlad_kind else geometry
+    g = vlad_geometry(foray, geometry) if vlad_kind else geometry
     cache = ForayCache(foray, g, cache_dir=cache_dir, progress=progress)
     keep = np.flatnonzero(cache.ok)
     if not len(keep): raise RadarError(f"{foray.path}: no decodable scan")
     if vlad_kind:
-        mg = vlad_geometry(map_foray, g.n_azimuths)
+        mg = vlad_geometry(map_foray, geometry)
         mc = ForayCache(map_foray, mg, cache_dir=cache_dir, progress=progress)
         desc = vlad_descriptors(name, cache, keep, map_codebook(name, mc), batch_size)
     elif name.startswith('vgg19'):

@@ -5,7 +5,7 @@
 # %% ../nbs/20_reproduce.ipynb #2352c87d
 from __future__ import annotations
 import csv, hashlib, json, math, os, shutil, sys, time, warnings
-from dataclasses import dataclass, asdict
+from dataclasses import dataclass, asdict, field, replace
 from pathlib import Path
 import numpy as np
 from fastcore.meta import delegates
@@ -22,10 +22,8 @@ from .evaluate import (foray_embeddings, evaluate_embeddings, add_sequence_resul
                                      check_positions, recall_by_direction, loop_closure_exclusion)
 from .localise import sequence_markdown
 from .figures import write_bar_charts
-from .simulate import is_simulated, DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH, world_settings, simulate_world
-from .world import WorldConfig
-from .fmcw import SensorConfig
-from .drive import DriveConfig
+from .simulate import (is_simulated, DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH, default_configs,
+                                     world_settings, simulate_world)
 
 # %% auto #0
 __all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'PAPER', 'PAPER_F_SCORES', 'COMPARED', 'Split', 'check_split',
@@ -33,7 +31,7 @@ __all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'PAPER', 'PAPER_F_SCO
            'world_is_there', 'world_leftovers', 'default_world', 'training_key', 'stale_run', 'train_variants',
            'evaluate_one', 'result_row', 'results_rows', 'pct', 'results_markdown', 'write_results', 'read_results',
            'sequence_row', 'write_sequence_results', 'comparison_markdown', 'paper_claims', 'claim_comparisons',
-           'claim_intervals', 'claim_verdict', 'claims_markdown', 'check_experiment', 'experiment_data',
+           'claim_intervals', 'claim_verdict', 'claims_markdown', 'check_experiment', 'experiment_data', 'Experiment',
            'evaluate_models', 'seed_summary', 'seeds_markdown', 'train_more_seeds', 'write_seed_results', 'reproduce',
            'run_experiment', 'rupr_reproduce', 'main']
 
@@ -133,8 +131,8 @@ def default_settings(forays:int, km:float, seed:int, # the world's shape and see
                      train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
                      **sensor,                        # `SensorConfig` overrides
                     ) -> dict:                        # the entries of `world.json` that must match
-    "`simulate.world_settings` of the default world of these settings (default town and driving)."
-    return world_settings(seed, forays, train_length, WorldConfig(km=km), SensorConfig(**sensor), DriveConfig())
+    "`simulate.world_settings` of the default world of these settings (`simulate.default_configs`)."
+    return world_settings(seed, forays, train_length, *default_configs(km, **sensor))
 
 # %% ../nbs/20_reproduce.ipynb #5b7d1122
 def world_is_there(folder:Path, forays:int, km:float, seed:int, # the world's shape and seed
@@ -178,8 +176,9 @@ def default_world(folder:str|Path,     # where the world lives (created)
                               f"{', ...' if len(left) > 5 else ''}); move them away or choose another --out")
     if progress: print(f"generating the default world into {folder} ({forays} forays, a {km} km route, seed {seed})",
                        flush=True)
-    simulate_world(folder, forays=forays, seed=seed, world_cfg=WorldConfig(km=km), sensor=SensorConfig(**sensor),
-                   force=folder.exists(), progress=progress, train_length=train_length)
+    wc, sc, dc = default_configs(km, **sensor)
+    simulate_world(folder, forays=forays, seed=seed, world_cfg=wc, sensor=sc, drive_cfg=dc, force=folder.exists(),
+                   progress=progress, train_length=train_length)
     return folder
 
 # %% ../nbs/20_reproduce.ipynb #24cc234a
@@ -456,21 +455,43 @@ def experiment_data(data, split, out:Path, world:dict|None=None, progress:bool=T
     data = Path(data)
     return data, read_split(Path(split) if split else data/'split.json', data)
 
+# %% ../nbs/20_reproduce.ipynb #f0cdb92c
+@dataclass
+class Experiment:
+    "What a reproduction trains and evaluates, on which data and how it is scored: `reproduce`'s settings together."
+    data: str|Path|None = None          # a folder of forays (None: the default synthetic world)
+    split: str|Path|None = None         # split file (default: DATA/split.json)
+    profile: str = 'quick'              # the training profile
+    variants: tuple = tuple(VARIANTS)   # which variants to train
+    baselines: list = field(default_factory=lambda: list(default_baselines())) # which baselines to evaluate
+    weights: str|None = None            # torchvision VGG-19 ImageNet weights
+    world: dict|None = None             # `default_world` arguments for the synthetic world
+    progress: bool = True               # progress bars and messages
+    seq: int|None = None                # also score sequences of this many scans
+    protocol: Protocol = PAPER_PROTOCOL # how every model and baseline is scored
+    overrides: dict = field(default_factory=dict) # training settings (any `TrainConfig` field)
+    train_seeds: int = 1                # each variant trained this many times (`train_more_seeds`)
+
+    @property
+    def geometry(self) -> 'ImageGeometry':
+        "The images of the experiment as the trainer decides them (`train.make_config`): variants and baselines alike."
+        return make_config([], profile=self.profile, **self.overrides).geometry
+
 # %% ../nbs/20_reproduce.ipynb #51c32efb
-def evaluate_models(runs:dict, baselines:list, map_foray:Foray, query_foray:Foray, out:Path, profile:str,
-                    protocol:Protocol=PAPER_PROTOCOL, weights=None, progress:bool=True, cache_dir=None,
-                    seq:int|None=None) -> dict:
+def evaluate_models(runs:dict,                               # from `train_variants`
+                    map_foray:Foray, query_foray:Foray, out:Path, # the pair; the experiment folder
+                    ex:Experiment,                           # what is evaluated and how (`cache_dir` in its overrides)
+                   ) -> dict:
     "{name: results} of the trained variants (`runs` from `train_variants`) and of the baselines."
-    results = {}
+    results, kw = {}, dict(progress=ex.progress, cache_dir=ex.overrides['cache_dir'])
     for v, (run, fresh) in runs.items():
-        if progress: print(f"== evaluating {v}", flush=True)
-        results[v] = evaluate_one(v, map_foray, query_foray, out, protocol, fresh, v == 'vTR2', seq, checkpoint=run,
-                                  progress=progress, cache_dir=cache_dir)
-    for b in baselines:
-        if progress: print(f"== evaluating baseline {b}", flush=True)
-        results[b] = evaluate_one(b, map_foray, query_foray, out, protocol, seq=seq, baseline=b,
-                                  geometry=PROFILES[profile].geometry, weights=weights, progress=progress,
-                                  cache_dir=cache_dir)
+        if ex.progress: print(f"== evaluating {v}", flush=True)
+        results[v] = evaluate_one(v, map_foray, query_foray, out, ex.protocol, fresh, v == 'vTR2', ex.seq,
+                                  checkpoint=run, **kw)
+    for b in ex.baselines:
+        if ex.progress: print(f"== evaluating baseline {b}", flush=True)
+        results[b] = evaluate_one(b, map_foray, query_foray, out, ex.protocol, seq=ex.seq, baseline=b,
+                                  geometry=ex.geometry, weights=ex.weights, **kw)
     return results
 
 # %% ../nbs/20_reproduce.ipynb #7ec8e118
@@ -502,18 +523,17 @@ def seeds_markdown(rows:list) -> str: # from `seed_summary`
 
 # %% ../nbs/20_reproduce.ipynb #70e72db3
 def train_more_seeds(train_forays:list, out:Path, # training foray folders; the experiment folder
-                     profile:str, variants, seeds, # which seeds besides the experiment's own
-                     map_foray:Foray, query_foray:Foray, protocol:Protocol, progress:bool=True,
-                     **overrides) -> dict: # training settings; {seed: the variants' results rows}
+                     ex:Experiment,               # its settings (`cache_dir` in its overrides)
+                     seeds,                       # which seeds besides the experiment's own
+                     map_foray:Foray, query_foray:Foray, # the pair
+                    ) -> dict:                    # {seed: the variants' results rows}
     "The variants trained and scored again on each of `seeds`, each seed in `out/seeds/seed<S>`."
-    rows = {}
+    rows, only = {}, replace(ex, baselines=[], seq=None)
     for s in seeds:
         sub = out/'seeds'/f'seed{s}'
         sub.mkdir(parents=True, exist_ok=True)
-        runs = train_variants(train_forays, sub, profile, variants, progress, **{**overrides, 'seed': s})
-        res = evaluate_models(runs, [], map_foray, query_foray, sub, profile, protocol, progress=progress,
-                              cache_dir=overrides['cache_dir'])
-        rows[s] = results_rows(res)
+        runs = train_variants(train_forays, sub, ex.profile, ex.variants, ex.progress, **{**ex.overrides, 'seed': s})
+        rows[s] = results_rows(evaluate_models(runs, map_foray, query_foray, sub, only))
     return rows
 
 # %% ../nbs/20_reproduce.ipynb #9f1a088d
@@ -550,41 +570,45 @@ def reproduce(data:str|Path|None=None,   # a folder of forays (None: the default
     if data is not None:                  # the data checked before anything is created
         s = read_split(Path(split) if split else Path(data)/'split.json', data)
         check_positions(Foray(Path(data)/s.map), Foray(Path(data)/s.query))
+    ex = Experiment(data, split, profile, variants, baselines, weights, world, progress, seq, protocol, overrides,
+                    train_seeds)
     with locked(make_out(out), 'rupr_reproduce'):
         write_manifest(out, m, *OUTPUTS)
-        return run_experiment(out, m, data, split, profile, variants, baselines, weights, world, progress, seq, t0,
-                              protocol, train_seeds, **overrides)
+        return run_experiment(out, m, ex, t0)
 
 # %% ../nbs/20_reproduce.ipynb #1bedaf45
 def run_experiment(out:Path, m:dict, # the checked, locked experiment folder; its manifest
-                   data, split, profile:str, variants, baselines:list, weights, world, progress:bool,
-                   seq:int|None, t0:float, protocol:Protocol,
-                   train_seeds:int=1, # each variant trained this many times (`train_more_seeds`)
-                   **overrides) -> list: # `reproduce`'s arguments; the results rows
+                   ex:Experiment,    # what to train and evaluate, and how
+                   t0:float,         # when `reproduce` started (`time.time()`)
+                  ) -> list:         # the results rows
     "`reproduce` in its checked, locked experiment folder `out` with manifest `m`."
-    data, s = experiment_data(data, split, out, world, progress, m)
+    data, s = experiment_data(ex.data, ex.split, out, ex.world, ex.progress, m)
     map_foray, query_foray = Foray(data/s.map), Foray(data/s.query)
     check_positions(map_foray, query_foray)
+    overrides = dict(ex.overrides)
     overrides.setdefault('cache_dir', str(out/'cache'))
-    runs = train_variants([data/n for n in s.train], out, profile, variants, progress, manifest=m, **overrides)
-    results = evaluate_models(runs, baselines, map_foray, query_foray, out, profile, protocol, weights, progress,
-                              overrides['cache_dir'], seq)
+    ex = replace(ex, overrides=overrides)
+    runs = train_variants([data/n for n in s.train], out, ex.profile, ex.variants, ex.progress, manifest=m,
+                          **overrides)
+    results = evaluate_models(runs, map_foray, query_foray, out, ex)
     rows = results_rows(results)
     meta = json.loads((data/'world.json').read_text()) if (data/'world.json').is_file() else None
     where = f"synthetic world, seed {meta.get('seed')}" if meta else data.name
-    write_results(out, rows, f"{query_foray.name} against {map_foray.name} ({where}, {profile} profile)", protocol)
-    if seq: write_sequence_results(out, results)
-    table = {v: results[v] for v in variants}
+    write_results(out, rows, f"{query_foray.name} against {map_foray.name} ({where}, {ex.profile} profile)",
+                  ex.protocol)
+    if ex.seq: write_sequence_results(out, results)
+    table = {v: results[v] for v in ex.variants}
     if table: write_bar_charts(table, out)
-    if train_seeds > 1:
+    if ex.train_seeds > 1:
         write_manifest(out, m, 'seeds', 'seeds.csv', 'seeds.md')
         s0 = overrides.get('seed', 0)
-        more = train_more_seeds([data/n for n in s.train], out, profile, variants, range(s0 + 1, s0 + train_seeds),
-                                map_foray, query_foray, protocol, progress, **overrides)
+        more = train_more_seeds([data/n for n in s.train], out, ex, range(s0 + 1, s0 + ex.train_seeds), map_foray,
+                                query_foray)
         write_seed_results(out, seed_summary({s0: rows, **more}))
-    experiment = dict(data=str(data), split=asdict(s), profile=profile, variants=list(variants), baselines=baselines,
-                      **({'world_seed': meta.get('seed')} if meta else {}), overrides=overrides,
-                      **({'seq': seq} if seq else {}), **({'train_seeds': train_seeds} if train_seeds > 1 else {}),
+    experiment = dict(data=str(data), split=asdict(s), profile=ex.profile, variants=list(ex.variants),
+                      baselines=ex.baselines, **({'world_seed': meta.get('seed')} if meta else {}),
+                      overrides=overrides, **({'seq': ex.seq} if ex.seq else {}),
+                      **({'train_seeds': ex.train_seeds} if ex.train_seeds > 1 else {}),
                       seconds=round(time.time() - t0, 1))
     (out/'experiment.json').write_text(json.dumps(experiment, indent=1))
     return rows

@@ -22,8 +22,8 @@ from .drive import DriveConfig, Trajectory, Vehicles, foray_path, drive, foray_v
 __all__ = ['ORIGIN_NE', 'T0_US', 'DEFAULT_FORAYS', 'DEFAULT_KM', 'TRAIN_LENGTH', 'QUERY_SAME', 'FORAY_FILES', 'read_trajectory',
            'write_ins', 'write_odometry', 'ForayPlan', 'plan_scans', 'foray_town', 'render_foray_scan', 'finish_foray',
            'query_turn', 'plan_foray', 'plan_world', 'plan_poses', 'render_forays', 'is_simulated', 'world_settings',
-           'simulate_world', 'simulate_along', 'preset_geometry', 'record_preset', 'fit_to_image', 'rupr_simulate',
-           'main']
+           'simulate_world', 'default_configs', 'simulate_along', 'preset_geometry', 'record_preset', 'fit_to_image',
+           'rupr_simulate', 'main']
 
 # %% ../nbs/08_simulate.ipynb #0b6d1a69
 def _odometry_trajectory(path):
@@ -62,11 +62,15 @@ def _latlon(n, e):
     return lat, lon
 
 # %% ../nbs/08_simulate.ipynb #a13894c8
-def _ins_row(k, ts, lat, lon, n, e, vn, ve, yaw):
-    "One row of `gps/ins.csv` (row `k`: the altitude wanders a little)."
+def _ins_row(k,   # the row's number: the altitude wanders a little with it
+             row, # (timestamp, latitude, longitude, northing, easting, north and east velocity, yaw)
+            ) -> str:
+    "One row of `gps/ins.csv`."
+    ts, lat, lon, n, e, vn, ve, yaw = row
     return (f"{ts},INS_SOLUTION_GOOD,{lat:.8f},{lon:.8f},{60 + 0.1 * np.sin(k / 500):.6f},{n:.6f},{e:.6f},"
             f"{-60.:.6f},30U,{vn:.6f},{ve:.6f},0.000000,0.000000,0.000000,{yaw:.6f}")
 
+# %% ../nbs/08_simulate.ipynb #3f34e7ca
 def write_ins(path, t_us, traj, rng, cfg, origin_ne=ORIGIN_NE):
     "`gps/ins.csv` at 50 Hz with white noise and a random-walk drift on the position."
     t, n = traj.t, len(traj.t)
@@ -77,7 +81,7 @@ def write_ins(path, t_us, traj, rng, cfg, origin_ne=ORIGIN_NE):
     vel = np.gradient(traj.xy, t, axis=0) if n > 1 else np.zeros((n, 2))
     yaw = np.angle(np.exp(1j * (traj.heading + rng.normal(0, 0.002, n))))
     ts = t_us + np.round(t * 1e6).astype(np.int64)
-    rows = [_ins_row(k, *r) for k, r in enumerate(zip(ts, lat, lon, N, E, vel[:, 0], vel[:, 1], yaw))]
+    rows = [_ins_row(k, r) for k, r in enumerate(zip(ts, lat, lon, N, E, vel[:, 0], vel[:, 1], yaw))]
     Path(path).write_text(','.join(INS_COLUMNS) + '\n' + '\n'.join(rows) + '\n')
 
 # %% ../nbs/08_simulate.ipynb #3494fbde
@@ -362,9 +366,26 @@ def simulate_world(out:str|Path,   # output folder: one sub-folder per foray
     _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg, train_length)   # last: it names finished forays
     return done
 
+# %% ../nbs/08_simulate.ipynb #1a0df5bd
+def default_configs(km:float=DEFAULT_KM, # the route's length (km)
+                    **sensor,            # `SensorConfig` overrides (e.g. bins=300 for a small test world)
+                   ) -> tuple:           # (WorldConfig, SensorConfig, DriveConfig)
+    "The town, sensor and driving of the default world with a route of `km`."
+    return WorldConfig(km=km), SensorConfig(**sensor), DriveConfig()
+
+# %% ../nbs/08_simulate.ipynb #6bc8ba5e
+def _along_track(trajectory:str|Path, # a `gt/radar_odometry.csv` or `gps/ins.csv`
+                ) -> tuple:           # (trajectory, timestamps, poses near (0, 0), the origin taken off)
+    "The poses of a trajectory file, UTM ones moved near (0, 0) to work there."
+    ts, poses = read_trajectory(trajectory)
+    origin = np.round(poses[0, :2]) if np.abs(poses[:, :2]).max() > 1e5 else np.zeros(2)
+    return trajectory, ts, poses - np.r_[origin, 0], origin
+
 # %% ../nbs/08_simulate.ipynb #5a7caa2f
-def _along_plan(ts, poses, origin, name, trajectory, world, sensor, drive_cfg, seed, max_scans):
+def _along_plan(track:tuple, # (trajectory file, timestamps, poses, origin) from `_along_track`
+                name, world, sensor, drive_cfg, seed, max_scans): # as `simulate_along`'s, and its World
     "The plan of a foray that drives the poses of a trajectory file."
+    trajectory, ts, poses, origin = track
     traj = Trajectory((ts - ts[0]) / 1e6, poses[:, :2], np.unwrap(poses[:, 2]))
     rng = np.random.default_rng([seed, 1, 0])
     scans = plan_scans(traj, int(ts[0]), sensor, rng)[:max_scans]
@@ -385,12 +406,10 @@ def simulate_along(trajectory:str|Path, # a `gt/radar_odometry.csv` or `gps/ins.
                   ) -> tuple:           # (the foray folder, the World)
     "Build a town around the route of a trajectory file and drive that trajectory through it."
     world_cfg, sensor, drive_cfg = _configs(world_cfg, sensor, drive_cfg)
-    ts, poses = read_trajectory(trajectory)
-    origin = np.round(poses[0, :2]) if np.abs(poses[:, :2]).max() > 1e5 else np.zeros(2)   # UTM: work near (0, 0)
-    poses = poses - np.r_[origin, 0]
+    track = _along_track(trajectory)
     out = _prepare_out(out, force)
-    world = world_along(poses, world_cfg, seed)
-    plan = _along_plan(ts, poses, origin, name, trajectory, world, sensor, drive_cfg, seed, max_scans)
+    world = world_along(track[2], world_cfg, seed)
+    plan = _along_plan(track, name, world, sensor, drive_cfg, seed, max_scans)
     (done,) = render_forays(out, world, [plan], sensor, drive_cfg, workers, progress=progress)
     return done, world
 
@@ -429,30 +448,38 @@ def fit_to_image(sensor:SensorConfig,       # the sensor the flags give
     if preset: raise RadarError(f"--max-range and --bin-size write Oxford-layout scans; not with --sensor {preset}")
     return image_sensor(sensor, max_range, bin_size)
 
-# %% ../nbs/08_simulate.ipynb #912cad79
-def _run(out, forays, km, seed, force, workers, trajectory, max_scans, preset, bins, resolution, azimuths,
-         junctions, progress, off, train_length=TRAIN_LENGTH, town:dict|None=None, fit:dict|None=None):
-    "Check the flags and simulate; the foray folders written (with their sensor preset recorded)."
+# %% ../nbs/08_simulate.ipynb #5018cbfb
+def _flag_configs(preset, bins, resolution, azimuths, # the sensor preset and the geometry flags
+                  off:list,                           # sensor effects switched off
+                  km, junctions, town:dict|None=None, # the town's flags
+                  fit:dict|None=None,                 # `fit_to_image`'s: max_range, bin_size
+                 ) -> dict:                           # `sensor` and `world_cfg`, checked
+    "The sensor and the town of `rupr_simulate`'s flags."
     bad = set(off) - set(sensor_effects())
     if bad: raise RadarError(f"unknown sensor effect(s) {sorted(bad)}; known: {sorted(sensor_effects())}")
-    if workers < 0: raise RadarError(f"--workers must be >= 0, got {workers}")
-    if max_scans is not None and max_scans < 1: raise RadarError(f"--max-scans must be >= 1, got {max_scans}")
     geometry = preset_geometry(preset, bins, resolution, azimuths)
-    sensor = fit_to_image(SensorConfig(**geometry, **{k: False for k in off}).check(), preset, **(fit or {}))
-    wc = WorldConfig(km=km, junctions=junctions, **(town or {})).check()
-    if trajectory: done = [simulate_along(trajectory, out, seed=seed, world_cfg=wc, sensor=sensor,
-                                          max_scans=max_scans, force=force, workers=workers, progress=progress)[0]]
-    else: done = simulate_world(out, forays, seed, wc, sensor, force=force, workers=workers, progress=progress,
-                                train_length=train_length)
+    sensor = SensorConfig(**geometry, **{k: False for k in off}).check()
+    return dict(sensor=fit_to_image(sensor, preset, **(fit or {})),
+                world_cfg=WorldConfig(km=km, junctions=junctions, **(town or {})).check())
+
+# %% ../nbs/08_simulate.ipynb #83430a1c
+def _run(out, preset, forays, trajectory, max_scans, # `rupr_simulate`'s flags
+         train_length=TRAIN_LENGTH,
+         **how): # `simulate_world`'s and `simulate_along`'s: seed, sensor, world_cfg (`_flag_configs`), force, ...
+    "Check the flags and simulate; the foray folders written (with their sensor preset recorded)."
+    if how.get('workers', 0) < 0: raise RadarError(f"--workers must be >= 0, got {how['workers']}")
+    if max_scans is not None and max_scans < 1: raise RadarError(f"--max-scans must be >= 1, got {max_scans}")
+    if trajectory: done = [simulate_along(trajectory, out, max_scans=max_scans, **how)[0]]
+    else: done = simulate_world(out, forays, train_length=train_length, **how)
     if preset: record_preset(done, preset)
     return done
 
 # %% ../nbs/08_simulate.ipynb #04e6e7f4
-def _run_cleanly(out, *args):
-    "`_run(out, *args)`; on an error, an `out` it created is removed again if it is still empty."
+def _run_cleanly(out, *args, **kwargs):
+    "`_run(out, *args, **kwargs)`; on an error, an `out` it created is removed again if it is still empty."
     check_name(Path(out))
     new = not Path(out).exists()
-    try: return _run(out, *args)
+    try: return _run(out, *args, **kwargs)
     except BaseException:
         if new and Path(out).is_dir() and not any(Path(out).iterdir()): Path(out).rmdir()
         raise
@@ -482,11 +509,12 @@ def rupr_simulate(out:str,           # output folder (must be empty unless --for
                   bin_size:float=None, # metres per written range bin (default: the sensor's; the images' for speed)
                  ):
     "Simulate radar forays through a synthetic town, in the Oxford Radar RobotCar layout."
+    town = dict(leaf_loss=leaf_loss, facade_change=facade_change, furniture_change=furniture_change)
     with command_errors('rupr_simulate'):
-        done = _run_cleanly(out, forays, km, seed, force, workers, trajectory, max_scans, sensor, bins,
-                            resolution, azimuths, junctions, progress, off or [], train_length,
-                            dict(leaf_loss=leaf_loss, facade_change=facade_change, furniture_change=furniture_change),
-                            dict(max_range=max_range, bin_size=bin_size))
+        done = _run_cleanly(out, sensor, forays, trajectory, max_scans, train_length, seed=seed, force=force,
+                            workers=workers, progress=progress,
+                            **_flag_configs(sensor, bins, resolution, azimuths, off or [], km, junctions, town,
+                                            dict(max_range=max_range, bin_size=bin_size)))
     print(f"wrote {len(done)} forays to {out}: {', '.join(p.name for p in done)}")
     return done
 
