@@ -183,6 +183,7 @@ def seeded_vgg_init(features:nn.Module, # VGG-19 convolutions
 # %% ../nbs/17_baselines.ipynb #93cbbfa4
 IMAGENET_MEAN, IMAGENET_STD = (0.485, 0.456, 0.406), (0.229, 0.224, 0.225)
 
+# %% ../nbs/17_baselines.ipynb #c14fa2c1
 class VGG19Descriptor(nn.Module):
     "VGG-19 convolutional features, globally average-pooled and L2-normalised: random (seeded) or ImageNet weights."
     def __init__(self, weights:str|Path|None=None, # a torchvision VGG-19 state dict; None = random weights

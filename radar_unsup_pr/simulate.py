@@ -33,6 +33,7 @@ def _odometry_trajectory(path):
     xy, heading = compose_se2(c['x'], c['y'], c['yaw'])          # the heading unwrapped
     return np.r_[c[dst][:1], c[src]].astype(np.int64), np.c_[xy, heading]
 
+# %% ../nbs/08_simulate.ipynb #9ec3c907
 def _ins_trajectory(path):
     "Timestamps and poses (northing, easting, unwrapped yaw) of `gps/ins.csv`."
     p = read_ins(path)
@@ -55,6 +56,7 @@ def read_trajectory(path:str|Path, # a `gt/radar_odometry.csv` or `gps/ins.csv`
 ORIGIN_NE = (5735000., 619000.)   # UTM northing and easting of the world's (0, 0), zone 30U (Oxford)
 T0_US = 1_600_000_000_000_000     # the first foray starts at this UNIX time (us)
 
+# %% ../nbs/08_simulate.ipynb #66f0ff56
 def _latlon(n, e):
     "Approximate latitude and longitude (degrees) of UTM zone 30U points near Oxford."
     lat = 51.7520 + (n - 5735000.) / 111_250.
@@ -248,6 +250,7 @@ def _render_chunk(args):
                                       sensor.encoder_size)
     return k, hi - lo
 
+# %% ../nbs/08_simulate.ipynb #86d4bc39
 def _die_with_parent(parent:int): # the pid of the process that starts the pool
     "Pool initialiser: the worker is killed when its parent dies (Linux), and exits if it is already gone."
     try: ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)     # PR_SET_PDEATHSIG
