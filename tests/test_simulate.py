@@ -57,11 +57,14 @@ def test_console_script_exit_status(tmp_path):
     assert len(find_forays(tmp_path / 'w')) == 3
 
 def test_refuses_non_empty_out(tmp_path):
-    out = tmp_path / 'w'; out.mkdir(); (out / 'something').write_text('x')
+    out = tmp_path / 'w'
+    out.mkdir()
+    (out / 'something').write_text('x')
     r = subprocess.run([sys.executable, '-m', 'radar_unsup_pr.simulate', str(out), *TINY], capture_output=True, text=True)
     assert r.returncode != 0 and 'not empty' in r.stderr and '--force' in r.stderr
     assert (out / 'something').is_file()
-    main([str(out), *TINY, '--force']); assert not (out / 'something').exists() and len(find_forays(out)) == 3
+    main([str(out), *TINY, '--force'])                   # writes beside a user's file and never removes it
+    assert (out / 'something').read_text() == 'x' and len(find_forays(out)) == 3
 
 @pytest.mark.parametrize('args, msg', [(['--forays', '0'], 'at least 3'), (['--forays', '2'], 'at least 3'),
                                        (['--km', '-1'], 'km'), (['--resolution', '0'], 'resolution'),
