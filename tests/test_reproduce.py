@@ -37,6 +37,14 @@ def test_end_to_end_and_rerun(world, tmp_path):
     assert [p.stat().st_mtime_ns for p in emb] == stamps
     assert (out/'results.csv').read_text().splitlines()[1:] == rows
 
+def test_prints_only_the_figures_it_wrote(world, tmp_path):
+    "Without vTR2 no match matrices of vTR2 are drawn, and the summary names none."
+    out = tmp_path/'exp'
+    r = run('--data', world, '--out', out, '--variants', 'vR', '--baselines', 'ring_key', '--steps', '2', '--epochs', '1',
+            '--quiet')
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert not (out/'eval'/'vTR2'/'matrices.png').exists() and 'matrices.png' not in r.stdout, r.stdout
+
 def test_bad_input(world, tmp_path):
     r = run('--data', world, '--split', tmp_path/'none.json', '--out', tmp_path/'x', *TINY_RUN)
     assert r.returncode == 2 and 'none.json: no such split file' in r.stderr
