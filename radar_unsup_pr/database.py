@@ -10,6 +10,7 @@ import json
 import numpy as np
 import torch
 from fastcore.basics import patch
+from fastcore.meta import delegates
 from .core import RadarError
 from .radar import RadarScan
 from .cache import ImageGeometry
@@ -64,22 +65,24 @@ def faiss_index(db:np.ndarray, # (m, d) float32 L2-normalised
 # %% ../nbs/16_database.ipynb #fb91a6fc
 class PlaceDatabase:
     "Embedded places of a map foray, searchable by embedding or by scan."
+    faiss_min = 20_000                        # from this many places, backend 'auto' searches with FAISS
+
+    @delegates(Embeddings, but=['index', 'key'])
     def __init__(self, emb:np.ndarray,        # (m, d) embeddings (normalised here)
                  timestamps:np.ndarray,       # (m,) int64 microseconds
                  xy:np.ndarray,               # (m, 2) metres
-                 foray:str='', checkpoint:str='', # provenance
-                 backend:str='auto',          # 'exact', 'faiss' or 'auto' (FAISS above `faiss_min` places)
-                 faiss_min:int=20_000,
+                 backend:str='auto',          # 'exact', 'faiss' or 'auto' (FAISS from `faiss_min` places)
                  model=None,                  # an encoder, for queries by scan
                  geometry:ImageGeometry|None=None, # its image geometry (default: the paper's)
                  index:str|None=None,         # 'auto', 'exact', 'ivf', 'hnsw' (`index.build_index`); None: `backend`
+                 **kwargs,                    # `Embeddings`' foray and checkpoint
                 ):
         emb = np.asarray(emb, np.float32)
         if emb.ndim != 2 or len(emb) == 0:
             raise RadarError(f"PlaceDatabase: the database is empty or not (m, d): shape {emb.shape}")
-        self.e = Embeddings(l2_normalise(emb, 'database embeddings'), timestamps, xy, foray, checkpoint)
+        self.e = Embeddings(l2_normalise(emb, 'database embeddings'), timestamps, xy, **kwargs)
         if backend not in ('auto', 'exact', 'faiss'): raise RadarError(f"PlaceDatabase: unknown backend {backend!r}")
-        self.backend = backend if backend != 'auto' else ('faiss' if len(emb) >= faiss_min else 'exact')
+        self.backend = backend if backend != 'auto' else ('faiss' if len(emb) >= self.faiss_min else 'exact')
         self._index, self.model, self.geometry = None, model, geometry
         self.index_kind = None if index is None else index_kind(len(emb), index)
         self._place_index = None
@@ -96,7 +99,7 @@ class PlaceDatabase:
 @patch(cls_method=True)
 def from_embeddings(cls:PlaceDatabase, e:Embeddings, **kw):
     "A database of `e`'s places (`kw`: the other `PlaceDatabase` arguments)."
-    db = cls(e.emb, e.timestamps, e.xy, e.foray, e.checkpoint, **kw)
+    db = cls(e.emb, e.timestamps, e.xy, foray=e.foray, checkpoint=e.checkpoint, **kw)
     db.e.key = e.key          # what they were made from, saved with them (`localise.check_map` reads it)
     return db
 

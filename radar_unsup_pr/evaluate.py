@@ -29,10 +29,10 @@ __all__ = ['EVAL_MANIFEST', 'EVAL_FILES', 'CONDITION_COLUMNS', 'REPORTS', 'perce
            'metrics_title', 'write_figures', 'evaluate_embeddings', 'embeddings_file', 'foray_embeddings',
            'collect_results', 'is_evaluation', 'check_eval_out', 'make_out', 'check_positions', 'check_evaluation',
            'loop_closure_exclusion', 'baseline_geometry', 'direction_masks', 'recall_by_direction',
-           'add_sequence_results', 'score_pair', 'score_forays', 'evaluation_markdown', 'representation_tag',
-           'evaluate_forays', 'base_row', 'pair_row', 'protocol_summary', 'condition_summary', 'table_markdown',
-           'summary_markdown', 'write_protocol_results', 'protocol_forays', 'evaluate_protocol', 'flags_protocol',
-           'flags_geometry', 'report_protocol', 'rupr_evaluate', 'main']
+           'add_sequence_results', 'write_sequence_results', 'score_pair', 'score_forays', 'evaluation_markdown',
+           'representation_tag', 'evaluate_forays', 'base_row', 'pair_row', 'protocol_summary', 'condition_summary',
+           'table_markdown', 'summary_markdown', 'write_protocol_results', 'protocol_forays', 'evaluate_protocol',
+           'flags_protocol', 'flags_geometry', 'report_protocol', 'rupr_evaluate', 'main']
 
 # %% ../nbs/19_evaluate.ipynb #00a95099
 def percent(v) -> str:
@@ -117,19 +117,20 @@ def embeddings_file(folder:str|Path|None, foray:Foray, baseline:str|None=None) -
     return Path(folder)/f"{safe}{'' if baseline is None else '.' + baseline}.npz"
 
 # %% ../nbs/19_evaluate.ipynb #2b033afc
+@delegates(foray_descriptors, but=['raw_size'])
 def foray_embeddings(foray:Foray,
                      checkpoint=None,          # a checkpoint, run folder or encoder (or give `baseline`)
                      baseline:str|None=None,   # a name from `baselines.BASELINES`
                      folder:str|Path|None=None, # where embeddings are kept and reused
                      geometry:ImageGeometry|None=None, # images of bare encoders and baselines (default: the paper's)
-                     weights=None, batch_size:int=64, device=None, cache_dir=None, progress:bool=True,
                      map_foray:Foray|None=None, # the map, whose codebook the VLAD baselines describe with
+                     weights=None,             # torchvision VGG-19 weights, for 'vgg19_imagenet'
+                     **kwargs,                 # as `embed.embed_foray`: batch_size, device, cache_dir, progress
                     ) -> Embeddings:
     "The embeddings (checkpoint) or descriptors (baseline) of `foray`, read from `folder` while still current."
     if baseline is None and checkpoint is None: raise RadarError("give a checkpoint or a baseline to evaluate")
     f = embeddings_file(folder, foray, baseline)
-    if baseline is None:
-        return embed_foray(checkpoint, foray, f, batch_size, device, cache_dir, progress, geometry, strict=True)
+    if baseline is None: return embed_foray(checkpoint, foray, f, geometry=geometry, strict=True, **kwargs)
     geometry = geometry or ImageGeometry()
     tag = f"baseline:{baseline}{':' + file_digest(weights) if weights else ''}"
     if map_foray is not None and fits_on_map(baseline):   # the query's descriptors depend on the map
@@ -137,8 +138,7 @@ def foray_embeddings(foray:Foray,
     key = embedding_key(tag, foray, geometry)
     e = saved_embeddings(f, key)
     if e is not None: return e
-    e = foray_descriptors(baseline, foray, geometry, cache_dir, weights, batch_size, device, progress,
-                          map_foray=map_foray)
+    e = foray_descriptors(baseline, foray, geometry, weights=weights, map_foray=map_foray, **kwargs)
     e.key = key
     if f is not None: save_embeddings(f, e)
     return e
@@ -265,10 +265,8 @@ def add_sequence_results(res:dict,                  # from `evaluate_embeddings`
                          query:Embeddings, db:Embeddings, # their embeddings
                          query_foray:Foray, map_foray:Foray, # their forays (for headings)
                          seq_len:int,               # K
-                         out:str|Path|None=None,    # the evaluation folder (None: nothing written)
                          protocol:Protocol=PAPER_PROTOCOL, # which pairs count and how
                          metric=None,               # a non-Euclidean distance (Scan Context)
-                         figures:bool=True,         # also sequence_matches.png / .pdf
                         ) -> dict:                  # `res` with the sequence results under 'sequence'
     "Sequences of `seq_len` scans (and in metres, given both forays' odometry) beside single scans, per direction."
     try: dist = dict(q_dist=travelled(query_foray)[query.index], m_dist=travelled(map_foray)[db.index])
@@ -276,17 +274,26 @@ def add_sequence_results(res:dict,                  # from `evaluate_embeddings`
     rep = sequence_report(query, db, seq_len, query_foray.headings[query.index], map_foray.headings[db.index],
                           protocol, metric, **dist)
     res['sequence'] = jsonable(rep)
-    if out is None: return res
-    out = Path(out)
+    return res
+
+# %% ../nbs/19_evaluate.ipynb #6e0c1f3c
+def write_sequence_results(out:str|Path,         # the evaluation folder
+                           res:dict,             # from `add_sequence_results`
+                           query:Embeddings, db:Embeddings, # their embeddings
+                           protocol:Protocol=PAPER_PROTOCOL, # which pairs count (the figure's true places)
+                           metric=None,          # a non-Euclidean distance (Scan Context)
+                           figures:bool=True,    # also sequence_matches.png / .pdf
+                          ):
+    "`metrics.json` with the sequences, their table appended to `metrics.md`, and `sequence_matches`."
+    out, k = Path(out), res['sequence']['seq_len']
     save_metrics(out/'metrics.json', res)
     with open(out/'metrics.md', 'a') as f:
-        f.write('\n' + sequence_markdown(res['sequence'], f'Single scans and sequences of {seq_len}'))
+        f.write('\n' + sequence_markdown(res['sequence'], f'Single scans and sequences of {k}'))
     if figures:
-        D, S = (score_matrix(query.emb, db.emb, k, metric=metric) for k in (1, seq_len))
-        fig = plot_sequence_matches(D, S, seq_len, truth=nearest_places(query.xy, db.xy, protocol),
-                                    title=f'{query.foray} against {db.foray}: K = {seq_len}')
+        D, S = (score_matrix(query.emb, db.emb, j, metric=metric) for j in (1, k))
+        fig = plot_sequence_matches(D, S, k, truth=nearest_places(query.xy, db.xy, protocol),
+                                    title=f'{query.foray} against {db.foray}: K = {k}')
         save_figure(fig, out/'sequence_matches')
-    return res
 
 # %% ../nbs/19_evaluate.ipynb #87d2f03a
 import csv, json
@@ -299,26 +306,29 @@ def score_pair(q:Embeddings, db:Embeddings,   # a query foray's embeddings and i
                protocol:Protocol,             # its stride and dropped queries are applied here
                out:Path|None, metric=None,    # the pair's folder (None: nothing written); a non-Euclidean distance
                name:str='', **kw,             # what is evaluated; `evaluate_embeddings` arguments
-              ) -> tuple[dict, Embeddings, Embeddings]: # (its metrics, the query and map scans scored)
-    "A pair scored on the scans its protocol keeps; metrics.json names a protocol that strides or drops, and the drops."
+              ) -> tuple[dict, Embeddings, Embeddings, Protocol]: # (its metrics, the scans scored, their protocol)
+    "A pair scored on the scans its protocol keeps, and the protocol that scores them; metrics.json names the drops."
     qs, dbs, dropped = apply_protocol(q, db, protocol)
     p = scoring(protocol)
     res = evaluate_embeddings(qs, dbs, out, p, metric, name=name, **kw)
     if p != protocol:
         res.update(protocol=protocol.to_dict(), n_dropped=dropped)
         if out is not None: save_metrics(Path(out)/'metrics.json', res)
-    return res, qs, dbs
+    return res, qs, dbs, p
 
 # %% ../nbs/19_evaluate.ipynb #1b513ddc
+@delegates(score_pair, keep=True)
 def score_forays(q:Embeddings, db:Embeddings,      # the query's and the map's embeddings
                  qp:Foray, mp:Foray, out:Path,     # their forays; the evaluation folder
-                 protocol:Protocol, baseline:str|None, name:str, # which pairs count and how; what is evaluated
-                 seq:int|None=None, **kw) -> dict: # sequences of `seq` scans too; `evaluate_embeddings` arguments
+                 protocol:Protocol,                # which pairs count and how
+                 seq:int|None=None,                # sequences of `seq` scans too
+                 **kwargs) -> dict:                    # `score_pair`'s metric and name; `evaluate_embeddings` arguments
     "The metrics (and files) of `q` against `db` on the scans the protocol keeps, with sequences when `seq` is given."
-    metric = baseline_metric(baseline) if baseline else None
-    res, q, db = score_pair(q, db, protocol, out, metric, name, **kw)
+    res, q, db, p = score_pair(q, db, protocol, out, **kwargs)
     if seq is None: return res
-    return add_sequence_results(res, q, db, qp, mp, seq, out, scoring(protocol), metric, kw.get('figures', True))
+    res = add_sequence_results(res, q, db, qp, mp, seq, p, kwargs.get('metric'))
+    write_sequence_results(out, res, q, db, p, kwargs.get('metric'), kwargs.get('figures', True))
+    return res
 
 # %% ../nbs/19_evaluate.ipynb #2e5d31d4
 def evaluation_markdown(res:dict) -> str: # results of `evaluate_forays`
@@ -377,7 +387,9 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
             db = foray_embeddings(mp, map_foray=mp, **ekw)
             q = db if same else foray_embeddings(qp, map_foray=mp, **ekw)
             q, db = whiten_to_map(q, db, whiten)
-            return score_forays(q, db, qp, mp, out, protocol, baseline, name, seq, match_precision=match_precision,
+            metric = baseline_metric(baseline) if baseline else None
+            return score_forays(q, db, qp, mp, out, protocol, seq, metric=metric, name=name,
+                                match_precision=match_precision,
                                 figures=figures)
     finally:
         if new and out.is_dir() and not any(out.iterdir()): out.rmdir()    # nothing that looks like a result
@@ -515,8 +527,8 @@ def evaluate_protocol(protocol:str|Protocol, # a preset's name (`protocols.PROTO
         for mn, qn, mp, qp in pairs:
             kw = dict(checkpoint=checkpoint, baseline=baseline, folder=out/'embeddings', map_foray=mp, **ekw)
             db, q = foray_embeddings(mp, **kw), foray_embeddings(qp, **kw)
-            res, qs, dbs = score_pair(q, db, p, out/'pairs'/f'{qn}_against_{mn}', metric, name, figures=figures)
-            hits.append(embedding_hits(qs, dbs, scoring(p), metric))
+            res, qs, dbs, sp = score_pair(q, db, p, out/'pairs'/f'{qn}_against_{mn}', metric, name, figures=figures)
+            hits.append(embedding_hits(qs, dbs, sp, metric))
             conds.append(foray_conditions(qs, dbs, qp, mp))
             rows.append(pair_row(mn, qn, res, hits[-1], conds[-1], boot))
         summary = protocol_summary(p, rows, hits, boot)

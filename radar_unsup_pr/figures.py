@@ -11,7 +11,8 @@ import matplotlib.pyplot as plt
 import seaborn as sns
 from .core import RadarError
 from .sampling import VARIANTS
-from .metrics import check_pairs, pair_blocks, MAX_PAIRS, Protocol, PAPER_PROTOCOL
+from fastcore.meta import delegates
+from .metrics import check_pairs, pair_blocks, Protocol, PAPER_PROTOCOL
 
 # %% auto #0
 __all__ = ['TP_COLOUR', 'FP_COLOUR', 'PGFPLOTS_COLUMNS', 'KINDS', 'save_figure', 'MatchImages', 'binning', 'bin_block',
@@ -69,22 +70,23 @@ def bin_block(d, g2, ex,           # a block of `pair_blocks`
     return dist, gt, tp, fp, d.argmin(1)
 
 # %% ../nbs/18_figures.ipynb #ac9a858f
+@delegates(check_pairs)
 def match_images(query_emb, db_emb, query_xy, db_xy, # as in `metrics.recall_at_n`
                  threshold:float,      # ball-search embedding-distance threshold (e.g. `PRCurve.threshold_at(0.8)`)
                  protocol:Protocol=PAPER_PROTOCOL, # its radii (ground truth, matches, top-1) and `exclude_s`
                  side:int=400,         # at most this many rows and columns
-                 *, query_t=None, db_t=None, metric=None, max_pairs:int=MAX_PAIRS,
+                 **kwargs,                 # `metrics.check_pairs`: query_t, db_t, metric
                 ) -> MatchImages:
     "Fig. 2's matrices, binned to at most `side` x `side`, computed in blocks."
-    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, query_t, db_t, protocol, metric)
+    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, protocol=protocol, **kwargs)
     rows, starts = binning(len(ps.q), len(ps.db), side)
-    sub_t = None if query_t is None else np.asarray(query_t)[rows]
-    sub = check_pairs(ps.q[rows], ps.db, ps.q_xy[rows], ps.db_xy, sub_t, db_t, protocol, metric)
+    sub_t = None if kwargs.get('query_t') is None else np.asarray(kwargs['query_t'])[rows]
+    sub = check_pairs(ps.q[rows], ps.db, ps.q_xy[rows], ps.db_xy, protocol=protocol, **dict(kwargs, query_t=sub_t))
     h, w = len(rows), len(starts)
     gt, tp, fp = np.zeros((h, w), bool), np.zeros((h, w), np.int64), np.zeros((h, w), np.int64)
     dist, t1c, t1ok = np.zeros((h, w), np.float32), np.zeros(h, np.int64), np.zeros(h, bool)
     col_of = np.searchsorted(starts, np.arange(len(ps.db)), 'right') - 1
-    for sl, d, g2, ex in pair_blocks(sub, max_pairs):
+    for sl, d, g2, ex in pair_blocks(sub):
         dist[sl], gt[sl], tp[sl], fp[sl], j = bin_block(d, g2, ex, starts, np.float32(threshold),
                                                         protocol.pos_radius, protocol.neg_radius)
         t1c[sl] = col_of[j]

@@ -10,6 +10,7 @@ from typing import Callable, Iterator
 import json, math, warnings
 import numpy as np
 from fastcore.basics import patch
+from fastcore.meta import delegates
 from .core import RadarError
 
 # %% auto #0
@@ -255,18 +256,18 @@ def recalls_from_ranks(rank:np.ndarray, # from `nearest_true_rank`
     return Recalls({n: float((rank[ok] < n).mean()) for n in ns}, int(ok.sum()), int((~ok).sum()))
 
 # %% ../nbs/15_metrics.ipynb #9d7cb553
+@delegates(check_pairs)
 def recall_at_n(query_emb:np.ndarray, # (n_q, d) query embeddings
                 db_emb:np.ndarray,    # (n_db, d) database (map) embeddings
                 query_xy:np.ndarray,  # (n_q, 2) query positions, metres
                 db_xy:np.ndarray,     # (n_db, 2) database positions, metres
                 ns=(1, 2, 3),         # numbers of database candidates
                 protocol:Protocol=PAPER_PROTOCOL, # its `radius` (a candidate this close is correct), `exclude_s`
-                *, query_t=None, db_t=None, # (n,) microseconds, for the protocol's `exclude_s`
-                metric:Callable|None=None,  # another distance: metric(q_block, db) -> (n, n_db)
                 max_pairs:int=MAX_PAIRS,    # pairs held in memory at once
+                **kwargs,                 # `check_pairs`: query_t and db_t (for the protocol's `exclude_s`), metric
                ) -> Recalls:            # {N: fraction of localisable queries correct at N}
     "Fraction of queries with a true place (within the protocol's `radius`) among their N nearest database embeddings."
-    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, query_t, db_t, protocol, metric)
+    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, protocol=protocol, **kwargs)
     return recalls_from_ranks(nearest_true_rank(ps, protocol, max_pairs), ns)
 
 # %% ../nbs/15_metrics.ipynb #4b01e8c8
@@ -397,13 +398,14 @@ def scan_pairs(ps:PairSet,                 # from `check_pairs`
     return rank, PRCurve(t, np.searchsorted(pos, t, 'right').astype(np.int64), fp, len(pos), n_neg)
 
 # %% ../nbs/15_metrics.ipynb #b443e13b
+@delegates(check_pairs)
 def pr_curve(query_emb, db_emb, query_xy, db_xy, # as in `recall_at_n`
              protocol:Protocol=PAPER_PROTOCOL, # true positives within its `pos_radius`, false beyond `neg_radius`
-             *, query_t=None, db_t=None, metric:Callable|None=None, # as in `recall_at_n`
-             max_pairs:int=MAX_PAIRS,
+             max_pairs:int=MAX_PAIRS,          # pairs held in memory at once
+             **kwargs,                             # `check_pairs`: query_t, db_t, metric
             ) -> PRCurve:
     "The precision-recall curve of the ball search over all query x database pairs."
-    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, query_t, db_t, protocol, metric)
+    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, protocol=protocol, **kwargs)
     return scan_pairs(ps, protocol, False, True, max_pairs)[1]
 
 # %% ../nbs/15_metrics.ipynb #05031e24
@@ -420,18 +422,18 @@ def f_scores(query_emb, db_emb, query_xy, db_xy, # as in `recall_at_n`
     return pr_curve(query_emb, db_emb, query_xy, db_xy, protocol, **kw).f_scores()
 
 # %% ../nbs/15_metrics.ipynb #2e120321
+@delegates(check_pairs)
 def place_metrics(query_emb, db_emb, query_xy, db_xy, # as in `recall_at_n`
                   ns=tuple(range(1, 26)),             # Recall@N for these N
                   precisions=(0.95, 0.98, 0.99),      # Recall@P for these P
                   protocol:Protocol=PAPER_PROTOCOL,   # which pairs count and how
-                  *, query_t=None, db_t=None, metric:Callable|None=None, # as in `recall_at_n`
-                  max_pairs:int=MAX_PAIRS,
+                  **kwargs,                               # `check_pairs`: query_t, db_t, metric
                  ) -> tuple[dict, PRCurve]:           # (JSON-ready results in fractions, the PR curve)
     "Recall@N, Recall@P, F-scores and counts of one query foray against one map, checking the inputs once."
-    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, query_t, db_t, protocol, metric)
+    ps = check_pairs(query_emb, db_emb, query_xy, db_xy, protocol=protocol, **kwargs)
     with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter('always', UndefinedRecallWarning)
-        rank, curve = scan_pairs(ps, protocol, max_pairs=max_pairs)
+        rank, curve = scan_pairs(ps, protocol)
         rn = recalls_from_ranks(rank, ns)
         rp, f = curve.recall_at(precisions), curve.f_scores()
     for x in w: warnings.warn(x.message, x.category, stacklevel=2)

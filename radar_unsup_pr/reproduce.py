@@ -19,7 +19,8 @@ from .train import train_variant, PROFILES, RUN_FILES, make_config, check_config
 from .metrics import Protocol, PAPER_PROTOCOL
 from .baselines import baseline_metric, check_baseline, default_baselines
 from .evaluate import (foray_embeddings, evaluate_embeddings, add_sequence_results, make_out,
-                                     check_positions, recall_by_direction, loop_closure_exclusion)
+                                     check_positions, recall_by_direction, loop_closure_exclusion,
+                                     write_sequence_results)
 from .localise import sequence_markdown
 from .figures import write_bar_charts
 from .simulate import (is_simulated, DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH, default_configs,
@@ -229,7 +230,7 @@ def train_variants(train_forays:list,  # training foray folders
 
 # %% ../nbs/20_reproduce.ipynb #fe361be4
 from .evaluate import score_pair, flags_protocol
-from .protocols import PROTOCOLS, scoring
+from .protocols import PROTOCOLS
 
 # %% ../nbs/20_reproduce.ipynb #7fe6538f
 @delegates(foray_embeddings, but=['folder', 'map_foray', 'batch_size', 'device'])
@@ -246,10 +247,11 @@ def evaluate_one(name:str, map_foray:Foray, query_foray:Foray, out:Path, # what;
     metric = baseline_metric(kwargs['baseline']) if kwargs.get('baseline') else None
     if protocol.exclude_s is None and loop_closure_exclusion(map_foray, query_foray):   # the map as query
         protocol = protocol.but(exclude_s=loop_closure_exclusion(map_foray, query_foray))
-    res, q, db = score_pair(q, db, protocol, out/'eval'/name, metric, name, figures=figures)
-    res['recall_at_1_by_direction'] = recall_by_direction(q, db, query_foray, map_foray, scoring(protocol), metric)
-    if seq: res = add_sequence_results(res, q, db, query_foray, map_foray, seq, out/'eval'/name, scoring(protocol),
-                                       metric, figures)
+    res, q, db, p = score_pair(q, db, protocol, out/'eval'/name, metric, name, figures=figures)
+    res['recall_at_1_by_direction'] = recall_by_direction(q, db, query_foray, map_foray, p, metric)
+    if seq:
+        res = add_sequence_results(res, q, db, query_foray, map_foray, seq, p, metric)
+        write_sequence_results(out/'eval'/name, res, q, db, p, metric, figures)
     return res
 
 # %% ../nbs/20_reproduce.ipynb #984cb320

@@ -327,10 +327,12 @@ def _configs(world_cfg, sensor, drive_cfg):
     world_cfg = world_cfg or WorldConfig(km=DEFAULT_KM)
     return world_cfg.check(), (sensor or SensorConfig()).check(), (drive_cfg or DriveConfig()).check()
 
+# %% ../nbs/08_simulate.ipynb #b2ca88fa
 def _write_json(path:Path, obj):
     "Write `obj` as JSON to `path` atomically (a temporary file renamed into place)."
     write_atomic(path, lambda tmp: tmp.write_text(json.dumps(obj, indent=1, default=_jsonable)))
 
+# %% ../nbs/08_simulate.ipynb #b2ca88fd
 def world_settings(seed:int, forays:int, train_length:float, # the world's seed and shape
                    world_cfg:WorldConfig, sensor:SensorConfig, drive_cfg:DriveConfig, # its town, sensor, driving
                   ) -> dict:  # as `world.json` records them, read back
@@ -339,6 +341,7 @@ def world_settings(seed:int, forays:int, train_length:float, # the world's seed 
              drive=asdict(drive_cfg))
     return json.loads(json.dumps(d, default=_jsonable))
 
+# %% ../nbs/08_simulate.ipynb #b2ca8900
 def _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg, train_length):
     "`world.json` (every parameter, the route's length), then `split.json` (which forays train, map, query)."
     meta = dict(world_settings(seed, forays, train_length, world.cfg, sensor, drive_cfg),
@@ -452,23 +455,21 @@ def fit_to_image(sensor:SensorConfig,       # the sensor the flags give
     return image_sensor(sensor, max_range, bin_size)
 
 # %% ../nbs/08_simulate.ipynb #5018cbfb
-def _flag_configs(preset, bins, resolution, azimuths, # the sensor preset and the geometry flags
-                  off:list,                           # sensor effects switched off
-                  km, junctions, town:dict|None=None, # the town's flags
-                  fit:dict|None=None,                 # `fit_to_image`'s: max_range, bin_size
-                 ) -> dict:                           # `sensor` and `world_cfg`, checked
-    "The sensor and the town of `rupr_simulate`'s flags."
+def _flag_sensor(preset, bins, resolution, azimuths, # the sensor preset and the geometry flags
+                 off:list,                           # sensor effects switched off
+                 fit:dict|None=None,                 # `fit_to_image`'s: max_range, bin_size
+                ) -> SensorConfig:                   # checked
+    "The sensor of `rupr_simulate`'s flags."
     bad = set(off) - set(sensor_effects())
     if bad: raise RadarError(f"unknown sensor effect(s) {sorted(bad)}; known: {sorted(sensor_effects())}")
     geometry = preset_geometry(preset, bins, resolution, azimuths)
     sensor = SensorConfig(**geometry, **{k: False for k in off}).check()
-    return dict(sensor=fit_to_image(sensor, preset, **(fit or {})),
-                world_cfg=WorldConfig(km=km, junctions=junctions, **(town or {})).check())
+    return fit_to_image(sensor, preset, **(fit or {}))
 
 # %% ../nbs/08_simulate.ipynb #83430a1c
 def _run(out, preset, forays, trajectory, max_scans, # `rupr_simulate`'s flags
          train_length=TRAIN_LENGTH,
-         **how): # `simulate_world`'s and `simulate_along`'s: seed, sensor, world_cfg (`_flag_configs`), force, ...
+         **how): # `simulate_world`'s and `simulate_along`'s: seed, sensor (`_flag_sensor`), world_cfg, force, ...
     "Check the flags and simulate; the foray folders written (with their sensor preset recorded)."
     if how.get('workers', 0) < 0: raise RadarError(f"--workers must be >= 0, got {how['workers']}")
     if max_scans is not None and max_scans < 1: raise RadarError(f"--max-scans must be >= 1, got {max_scans}")
@@ -514,10 +515,10 @@ def rupr_simulate(out:str,           # output folder (must be empty unless --for
     "Simulate radar forays through a synthetic town, in the Oxford Radar RobotCar layout."
     town = dict(leaf_loss=leaf_loss, facade_change=facade_change, furniture_change=furniture_change)
     with command_errors('rupr_simulate'):
+        sc = _flag_sensor(sensor, bins, resolution, azimuths, off or [], dict(max_range=max_range, bin_size=bin_size))
+        wc = WorldConfig(km=km, junctions=junctions, **town).check()
         done = _run_cleanly(out, sensor, forays, trajectory, max_scans, train_length, seed=seed, force=force,
-                            workers=workers, progress=progress,
-                            **_flag_configs(sensor, bins, resolution, azimuths, off or [], km, junctions, town,
-                                            dict(max_range=max_range, bin_size=bin_size)))
+                            workers=workers, progress=progress, sensor=sc, world_cfg=wc)
     print(f"wrote {len(done)} forays to {out}: {', '.join(p.name for p in done)}")
     return done
 

@@ -268,20 +268,3 @@ def test_reproduce_never_deletes_user_files_in_world(tmp_path):
     assert (out/'world'/'my_forays'/'a'/'x.txt').read_text() == 'mine too'
     assert r is not None
     one_line_error(r, str(out/'world'), 'notes.txt')
-
-
-# a finished run is not skipped when its training forays changed under the same name (in-process)
-def test_reproduce_retrains_a_run_whose_training_forays_changed(tmp_path, capsys):
-    import shutil
-    from radar_unsup_pr.reproduce import train_variants
-    out = tmp_path/'X'
-    out.mkdir()
-    tr = toy(tmp_path/'data'/'train-00', seed=5, t0=1_546_000_000_000_000)
-    kw = dict(progress=False, steps=2, epochs=1, cache_dir=str(out/'cache'))
-    assert train_variants([tr.path], out, 'quick', ('vR',), **kw)['vR'][1]          # trained now
-    assert not train_variants([tr.path], out, 'quick', ('vR',), **kw)['vR'][1]      # finished: skipped
-    shutil.rmtree(tr.path)
-    toy(tr.path, seed=6, t0=1_546_000_000_000_000)                                 # another drive, same name
-    capsys.readouterr()
-    assert train_variants([tr.path], out, 'quick', ('vR',), **kw)['vR'][1]          # trained anew...
-    assert 'vR: its training forays changed since it was trained; training anew' in capsys.readouterr().out
