@@ -29,7 +29,7 @@ __all__ = ['EVAL_MANIFEST', 'EVAL_FILES', 'CONDITION_COLUMNS', 'REPORTS', 'perce
            'metrics_title', 'write_figures', 'evaluate_embeddings', 'embeddings_file', 'foray_embeddings',
            'collect_results', 'is_evaluation', 'check_eval_out', 'make_out', 'check_positions', 'check_evaluation',
            'loop_closure_exclusion', 'baseline_geometry', 'direction_masks', 'recall_by_direction',
-           'add_sequence_results', 'write_sequence_results', 'score_pair', 'score_forays', 'evaluation_markdown',
+           'add_sequence_results', 'write_sequence_files', 'score_pair', 'score_forays', 'evaluation_markdown',
            'representation_tag', 'evaluate_forays', 'base_row', 'pair_row', 'protocol_summary', 'condition_summary',
            'table_markdown', 'summary_markdown', 'write_protocol_results', 'protocol_forays', 'evaluate_protocol',
            'flags_protocol', 'flags_geometry', 'report_protocol', 'rupr_evaluate', 'main']
@@ -277,13 +277,13 @@ def add_sequence_results(res:dict,                  # from `evaluate_embeddings`
     return res
 
 # %% ../nbs/19_evaluate.ipynb #6e0c1f3c
-def write_sequence_results(out:str|Path,         # the evaluation folder
-                           res:dict,             # from `add_sequence_results`
-                           query:Embeddings, db:Embeddings, # their embeddings
-                           protocol:Protocol=PAPER_PROTOCOL, # which pairs count (the figure's true places)
-                           metric=None,          # a non-Euclidean distance (Scan Context)
-                           figures:bool=True,    # also sequence_matches.png / .pdf
-                          ):
+def write_sequence_files(out:str|Path,       # the evaluation folder
+                         res:dict,           # from `add_sequence_results`
+                         query:Embeddings, db:Embeddings, # their embeddings
+                         protocol:Protocol=PAPER_PROTOCOL, # which pairs count (the figure's true places)
+                         metric=None,        # a non-Euclidean distance (Scan Context)
+                         figures:bool=True,  # also sequence_matches.png / .pdf
+                        ):
     "`metrics.json` with the sequences, their table appended to `metrics.md`, and `sequence_matches`."
     out, k = Path(out), res['sequence']['seq_len']
     save_metrics(out/'metrics.json', res)
@@ -327,7 +327,7 @@ def score_forays(q:Embeddings, db:Embeddings,      # the query's and the map's e
     res, q, db, p = score_pair(q, db, protocol, out, **kwargs)
     if seq is None: return res
     res = add_sequence_results(res, q, db, qp, mp, seq, p, kwargs.get('metric'))
-    write_sequence_results(out, res, q, db, p, kwargs.get('metric'), kwargs.get('figures', True))
+    write_sequence_files(out, res, q, db, p, kwargs.get('metric'), kwargs.get('figures', True))
     return res
 
 # %% ../nbs/19_evaluate.ipynb #2e5d31d4

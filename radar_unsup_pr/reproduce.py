@@ -20,7 +20,7 @@ from .metrics import Protocol, PAPER_PROTOCOL
 from .baselines import baseline_metric, check_baseline, default_baselines
 from .evaluate import (foray_embeddings, evaluate_embeddings, add_sequence_results, make_out,
                                      check_positions, recall_by_direction, loop_closure_exclusion,
-                                     write_sequence_results)
+                                     write_sequence_files)
 from .localise import sequence_markdown
 from .figures import write_bar_charts
 from .simulate import (is_simulated, DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH, default_configs,
@@ -251,7 +251,7 @@ def evaluate_one(name:str, map_foray:Foray, query_foray:Foray, out:Path, # what;
     res['recall_at_1_by_direction'] = recall_by_direction(q, db, query_foray, map_foray, p, metric)
     if seq:
         res = add_sequence_results(res, q, db, query_foray, map_foray, seq, p, metric)
-        write_sequence_results(out/'eval'/name, res, q, db, p, metric, figures)
+        write_sequence_files(out/'eval'/name, res, q, db, p, metric, figures)
     return res
 
 # %% ../nbs/20_reproduce.ipynb #984cb320
