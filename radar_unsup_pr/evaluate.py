@@ -22,17 +22,17 @@ from .metrics import (place_metrics, recall_at_n, UndefinedRecallWarning, PRCurv
 from .baselines import BASELINES, baseline_metric, check_baseline, fits_on_map, foray_descriptors
 from .figures import match_images, plot_matrices, plot_pr_curves, plot_recall_at_n, save_figure
 from .localise import (sequence_report, sequence_markdown, score_matrix, plot_sequence_matches,
-                                     nearest_places, travel_directions, travelled)
+                                     nearest_places, travel_directions, travelled, Travel, half_turned)
 
 # %% auto #0
 __all__ = ['EVAL_MANIFEST', 'EVAL_FILES', 'CONDITION_COLUMNS', 'REPORTS', 'percent', 'metric_rows', 'metrics_markdown',
            'metrics_title', 'write_figures', 'evaluate_embeddings', 'embeddings_file', 'foray_embeddings',
            'collect_results', 'is_evaluation', 'check_eval_out', 'make_out', 'check_positions', 'check_evaluation',
            'loop_closure_exclusion', 'baseline_geometry', 'direction_masks', 'recall_by_direction',
-           'add_sequence_results', 'write_sequence_files', 'score_pair', 'score_forays', 'evaluation_markdown',
-           'representation_tag', 'evaluate_forays', 'base_row', 'pair_row', 'protocol_summary', 'condition_summary',
-           'table_markdown', 'summary_markdown', 'write_protocol_results', 'protocol_forays', 'evaluate_protocol',
-           'flags_protocol', 'flags_geometry', 'report_protocol', 'rupr_evaluate', 'main']
+           'add_sequence_results', 'write_sequence_files', 'score_pair', 'score_forays', 'turned_embeddings',
+           'evaluation_markdown', 'representation_tag', 'evaluate_forays', 'base_row', 'pair_row', 'protocol_summary',
+           'condition_summary', 'table_markdown', 'summary_markdown', 'write_protocol_results', 'protocol_forays',
+           'evaluate_protocol', 'flags_protocol', 'flags_geometry', 'report_protocol', 'rupr_evaluate', 'main']
 
 # %% ../nbs/19_evaluate.ipynb #00a95099
 def percent(v) -> str:
@@ -267,12 +267,13 @@ def add_sequence_results(res:dict,                  # from `evaluate_embeddings`
                          seq_len:int,               # K
                          protocol:Protocol=PAPER_PROTOCOL, # which pairs count and how
                          metric=None,               # a non-Euclidean distance (Scan Context)
+                         turned:Embeddings|None=None, # the query's scans turned half a revolution: also with them
                         ) -> dict:                  # `res` with the sequence results under 'sequence'
     "Sequences of `seq_len` scans (and in metres, given both forays' odometry) beside single scans, per direction."
-    try: dist = dict(q_dist=travelled(query_foray)[query.index], m_dist=travelled(map_foray)[db.index])
-    except RadarError: dist = {}                    # no odometry: sequences of scans only
+    try: travel = Travel(travelled(query_foray)[query.index], travelled(map_foray)[db.index])
+    except RadarError: travel = None                # no odometry: sequences of scans only
     rep = sequence_report(query, db, seq_len, query_foray.headings[query.index], map_foray.headings[db.index],
-                          protocol, metric, **dist)
+                          protocol, metric, travel=travel, turned=turned)
     res['sequence'] = jsonable(rep)
     return res
 
@@ -322,13 +323,27 @@ def score_forays(q:Embeddings, db:Embeddings,      # the query's and the map's e
                  qp:Foray, mp:Foray, out:Path,     # their forays; the evaluation folder
                  protocol:Protocol,                # which pairs count and how
                  seq:int|None=None,                # sequences of `seq` scans too
+                 turned:Embeddings|None=None,      # the query's scans turned half a revolution (sequences only)
                  **kwargs) -> dict:                    # `score_pair`'s metric and name; `evaluate_embeddings` arguments
     "The metrics (and files) of `q` against `db` on the scans the protocol keeps, with sequences when `seq` is given."
     res, q, db, p = score_pair(q, db, protocol, out, **kwargs)
     if seq is None: return res
-    res = add_sequence_results(res, q, db, qp, mp, seq, p, kwargs.get('metric'))
+    if turned is not None:                         # the scans the protocol kept, by their index in the foray
+        turned = Embeddings(turned.emb[np.searchsorted(turned.index, q.index)], q.timestamps, q.xy, q.foray,
+                            turned.checkpoint, q.index)
+    res = add_sequence_results(res, q, db, qp, mp, seq, p, kwargs.get('metric'), turned)
     write_sequence_files(out, res, q, db, p, kwargs.get('metric'), kwargs.get('figures', True))
     return res
+
+# %% ../nbs/19_evaluate.ipynb #0eac0893
+def turned_embeddings(qp:Foray, mp:Foray,   # the query and the map forays
+                      seq:int|None, whiten:int|None, # the evaluation's sequences and whitening
+                      **ekw,                # `foray_embeddings` arguments (checkpoint or baseline, folder, ...)
+                     ) -> Embeddings|None:   # None: no sequences, a baseline or whitened embeddings
+    "The query's scans turned half a revolution, saved in the embeddings folder's `turned`, for `--seq`."
+    if seq is None or ekw.get('baseline') is not None or whiten is not None: return None
+    tk = dict(ekw, checkpoint=half_turned(ekw['checkpoint'], ekw.get('device')), folder=Path(ekw['folder'])/'turned')
+    return foray_embeddings(qp, map_foray=mp, **tk)
 
 # %% ../nbs/19_evaluate.ipynb #2e5d31d4
 def evaluation_markdown(res:dict) -> str: # results of `evaluate_forays`
@@ -388,7 +403,8 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
             q = db if same else foray_embeddings(qp, map_foray=mp, **ekw)
             q, db = whiten_to_map(q, db, whiten)
             metric = baseline_metric(baseline) if baseline else None
-            return score_forays(q, db, qp, mp, out, protocol, seq, metric=metric, name=name,
+            turned = turned_embeddings(qp, mp, seq, whiten, **ekw)
+            return score_forays(q, db, qp, mp, out, protocol, seq, turned, metric=metric, name=name,
                                 match_precision=match_precision,
                                 figures=figures)
     finally:

@@ -18,6 +18,7 @@ from .radar import RadarScan
 from .forays import Foray, POSE_SOURCES
 from .cache import ImageGeometry
 from .embed import Embeddings, load_model, scan_images, model_digest
+from .model import quarter_turns
 from .metrics import embedding_distances, l2_normalise, place_metrics, Protocol, PAPER_PROTOCOL, LOOP_CLOSURE_S
 from .database import PlaceDatabase
 from .index import index_kind, build_index
@@ -26,10 +27,11 @@ from .bags import bag_sensor, read_bag
 # %% auto #0
 __all__ = ['SPEEDS', 'METRE_SCALES', 'TRACK_COLUMNS', 'path_offsets', 'sequence_scores', 'best_path', 'score_matrix',
            'toy_traverse', 'plot_sequence_matches', 'path_length', 'travelled', 'metre_rows', 'along_map',
-           'metre_sequence_scores', 'map_step', 'metre_score_matrix', 'travel_directions', 'nearest_places',
-           'place_summary', 'sequence_report', 'sequence_markdown', 'Fix', 'check_input', 'single_scan_index',
-           'Localiser', 'localise_foray', 'write_track', 'is_track', 'check_track_out', 'plot_track', 'localise_bag',
-           'open_map', 'check_map', 'check_frames', 'check_settings', 'localise', 'print_fix', 'rupr_localise', 'main']
+           'metre_sequence_scores', 'map_step', 'Travel', 'metre_score_matrix', 'HalfTurned', 'half_turned',
+           'travel_directions', 'nearest_places', 'place_summary', 'sequence_matrices', 'sequence_report',
+           'sequence_markdown', 'Fix', 'check_input', 'single_scan_index', 'Localiser', 'localise_foray', 'write_track',
+           'is_track', 'check_track_out', 'plot_track', 'localise_bag', 'open_map', 'check_map', 'check_frames',
+           'check_settings', 'localise', 'print_fix', 'rupr_localise', 'main']
 
 # %% ../nbs/16a_localise.ipynb #840fe7c4
 SPEEDS = tuple(float(v) for v in np.round(2 ** np.linspace(-1, 1, 9), 4))  # map places per query scan
@@ -81,13 +83,17 @@ def sequence_scores(D:np.ndarray,     # (R, m) distances: query scans (time orde
                     speeds=SPEEDS,    # relative speeds (map places per query scan)
                     reverse:bool=True, # also paths driving the map backwards
                     history:int=0,    # leading rows of D that are history only
+                    back:np.ndarray|None=None, # (R, m) distances of the scans turned half a revolution, which the
+                                      # paths driving the map backwards compare (default: D itself)
                    ) -> np.ndarray:   # (R - history, m) float32 mean distance on the best path; inf: no path
     "SeqSLAM's score of every (query scan, map place): the best straight path over the last K scans."
     D, offs = _check_matrix(D, seq_len), path_offsets(seq_len, speeds, reverse)
+    Db = D if back is None else _check_matrix(back, seq_len)
+    if Db.shape != D.shape: raise RadarError(f"sequence matching: back is {Db.shape}, the distances {D.shape}")
     m, best = D.shape[1], np.full((len(D) - history, D.shape[1]), np.inf, np.float32)
     groups = _row_groups(seq_len, history, len(best))
     for c in offs:
-        acc = _path_sum(D, c, history)
+        acc = _path_sum(Db if c.min() < 0 else D, c, history)
         for L, a, b in groups:
             lo, hi = max(0, int(c[:L].max())), m + min(0, int(c[:L].min()))
             if hi > lo: np.minimum(best[a:b, lo:hi], acc[a:b, lo:hi] / np.float32(L), out=best[a:b, lo:hi])
@@ -115,6 +121,8 @@ def score_matrix(q:np.ndarray,        # (n, d) query embeddings in time order
                  speeds=SPEEDS, reverse:bool=True,
                  metric=None,         # another distance, metric(q_block, db) -> (b, m) (Scan Context)
                  block:int=2048,      # query rows per block
+                 back=None,           # (n, d) the query's scans turned half a revolution (`HalfTurned`), which
+                                      # the paths driving the map backwards compare (default: `q` itself)
                 ) -> np.ndarray:      # (n, m) float32 sequence scores
     "Sequence scores of a query foray against a map."
     dist = metric or embedding_distances
@@ -122,7 +130,8 @@ def score_matrix(q:np.ndarray,        # (n, d) query embeddings in time order
     out = np.empty((len(q), len(db)), np.float32)
     for a in range(0, len(q), block):
         h = min(a, seq_len - 1)
-        out[a:a + block] = sequence_scores(dist(q[a - h:a + block], db), seq_len, speeds, reverse, h)
+        Db = None if back is None else dist(np.asarray(back)[a - h:a + block], db)
+        out[a:a + block] = sequence_scores(dist(q[a - h:a + block], db), seq_len, speeds, reverse, h, Db)
     return out
 
 # %% ../nbs/16a_localise.ipynb #7ae99290
@@ -215,15 +224,21 @@ def metre_sequence_scores(D:np.ndarray,      # (R, m) distances: query scans (ti
                           gap:float,         # metres between the window's scans, at least
                           scales=METRE_SCALES, reverse:bool=True,
                           history:int=0,     # leading rows of D that are history only
+                          back:np.ndarray|None=None, # (R, m) the turned scans' distances, for the paths driving
+                                             # the map backwards (default: D itself; see `sequence_scores`)
                          ) -> np.ndarray:    # (R - history, m) float32; inf: no path inside the map
     "The best distance-aligned path's mean distance for every (query scan, map place)."
     D, q_dist, m_dist = _check_matrix(D, 1), np.asarray(q_dist, np.float64), np.asarray(m_dist, np.float64)
+    Db = D if back is None else _check_matrix(back, 1)
+    if Db.shape != D.shape: raise RadarError(f"sequences in metres: back is {Db.shape}, the distances {D.shape}")
     v = np.array([s * c for s in ((1.0, -1.0) if reverse else (1.0,)) for c in scales])
     out = np.empty((len(D) - history, D.shape[1]), np.float32)
     for i in range(history, len(D)):
         r = metre_rows(q_dist, i, seq_len, gap)
         cols = along_map(m_dist, q_dist[i] - q_dist[r], v, gap)
-        s = D[r[None, :, None], np.maximum(cols, 0)].mean(1)
+        g = np.maximum(cols, 0)
+        s = D[r[None, :, None], g].mean(1) if back is None else np.concatenate(   # v: the map's way first
+            [M[r[None, :, None], g[k]].mean(1) for M, k in ((D, v > 0), (Db, v < 0))])
         s[(cols < 0).any(1)] = np.inf
         out[i - history] = s.min(0)
     return out
@@ -236,27 +251,64 @@ def map_step(m_dist:np.ndarray, # (m,) metres along the map
         raise RadarError(f"sequences in metres: the map of {len(m_dist)} places does not move")
     return float((m_dist[-1] - m_dist[0]) / (len(m_dist) - 1))
 
+# %% ../nbs/16a_localise.ipynb #4beaa40b
+@dataclass(frozen=True)
+class Travel:
+    "How far the query and the map have come at each scan (by their own motion), and how a window lies along it."
+    query: np.ndarray            # (n,) metres the query has travelled at each scan (`travelled`), non-decreasing
+    map: np.ndarray              # (m,) the map's
+    gap: float|None = None       # metres between a window's scans, at least (default: half `map_step`)
+    scales: tuple = METRE_SCALES # odometry scale errors searched
+
+    @property
+    def window_gap(self) -> float: return self.gap or map_step(np.asarray(self.map, np.float64)) / 2
+
 # %% ../nbs/16a_localise.ipynb #aeba878b
 def metre_score_matrix(q:np.ndarray, db:np.ndarray, # (n, d) query (time order) and (m, d) map embeddings
-                       q_dist:np.ndarray, m_dist:np.ndarray, # (n,) and (m,) metres travelled (non-decreasing)
+                       travel:Travel,                # their distances travelled and the window's spacing
                        seq_len:int,                  # K scans per window
-                       gap:float|None=None,          # metres between its scans (default: half `map_step`)
-                       scales=METRE_SCALES, reverse:bool=True,
+                       reverse:bool=True,            # also paths driving the map backwards
                        metric=None, block:int=2048,  # as `score_matrix`
+                       back=None,                    # (n, d) the turned scans' embeddings, as `score_matrix`
                       ) -> np.ndarray:               # (n, m) float32 sequence scores
     "Sequence scores of a query foray against a map, aligned by distance travelled."
-    q_dist, m_dist = np.asarray(q_dist, np.float64), np.asarray(m_dist, np.float64)
+    q_dist, m_dist = np.asarray(travel.query, np.float64), np.asarray(travel.map, np.float64)
     for name, d, e in (('query', q_dist, q), ('map', m_dist, db)):
         if d.shape != (len(e),) or not (np.diff(d) >= 0).all():
             raise RadarError(f"sequences in metres: the {name}'s distances must be (n,) non-decreasing, one a scan")
-    gap, dist = gap or map_step(m_dist) / 2, metric or embedding_distances
+    gap, dist = travel.window_gap, metric or embedding_distances
     out = np.empty((len(q), len(db)), np.float32)
     for a in range(0, len(q), block):
         r = metre_rows(q_dist, a, seq_len, gap)
         lo = int(r[-1]) if len(r) == seq_len else 0         # every window of the block reaches back no further
+        Db = None if back is None else dist(np.asarray(back)[lo:a + block], db)
         out[a:a + block] = metre_sequence_scores(dist(q[lo:a + block], db), q_dist[lo:a + block], m_dist, seq_len,
-                                                 gap, scales, reverse, a - lo)
+                                                 gap, travel.scales, reverse, a - lo, Db)
     return out
+
+# %% ../nbs/16a_localise.ipynb #4c18d83f
+class HalfTurned(torch.nn.Module):
+    "An encoder of its images turned half a revolution: a scan as a vehicle driving the other way would see it."
+    def __init__(self, encoder:torch.nn.Module): # the encoder (a `model.RadarEncoder` or any image encoder)
+        super().__init__()
+        self.encoder, self.geometry = encoder, getattr(encoder, 'geometry', None)
+
+    @property
+    def init_kwargs(self) -> dict: return dict(getattr(self.encoder, 'init_kwargs', None) or {}, turned='half')
+
+    def forward(self, x:torch.Tensor) -> torch.Tensor: # (n, 1, H, W) images -> the encoder's embeddings
+        "The encoder's embeddings of the images turned by two quarter turns."
+        return self.encoder(quarter_turns(x, 2))
+
+# %% ../nbs/16a_localise.ipynb #23940f3c
+def half_turned(checkpoint,    # a checkpoint path, a run folder, or a `torch.nn.Module`
+                device=None,   # torch device (default: CUDA when present)
+               ) -> HalfTurned:
+    "The encoder of `checkpoint` with its images turned half a revolution, carrying the checkpoint's geometry."
+    model, geometry, _ = load_model(checkpoint, device)
+    ht = HalfTurned(model)
+    ht.geometry = geometry or ht.geometry
+    return ht
 
 # %% ../nbs/16a_localise.ipynb #69dda21f
 def travel_directions(q_xy:np.ndarray, q_yaw:np.ndarray, # (n, 2) metres and (n,) radians of the query scans
@@ -301,6 +353,25 @@ def _lookup(S):   # a `metric` that reads rows of a precomputed score matrix (qu
     S = np.where(np.isfinite(S), S, np.float32(4.0))
     return lambda qrows, db: S[np.asarray(qrows)[:, 0].astype(np.int64)]
 
+# %% ../nbs/16a_localise.ipynb #76535d89
+def sequence_matrices(query:Embeddings, db:Embeddings, # the query's and the map's embeddings (time order)
+                      seq_len:int, speeds=SPEEDS,      # K; the speeds the scan matcher tries
+                      metric=None,                     # a non-Euclidean distance
+                      travel:Travel|None=None,         # both forays' distances travelled: also in metres
+                      turned:Embeddings|None=None,     # the query's scans turned half a revolution (`half_turned`)
+                     ) -> dict:                        # {kind: (n, m) score matrix}
+    "Every matcher's scores: scans ('sequence'), metres ('metres'), and each with the turned scans driving backwards."
+    if turned is not None and len(turned) != len(query):
+        raise RadarError(f"sequences: {len(turned)} turned scans for {len(query)} query scans")
+    q, m = query.emb, db.emb
+    out = dict(sequence=score_matrix(q, m, seq_len, speeds, metric=metric))
+    if travel is not None: out['metres'] = metre_score_matrix(q, m, travel, seq_len, metric=metric)
+    if turned is not None:
+        out['turned'] = score_matrix(q, m, seq_len, speeds, metric=metric, back=turned.emb)
+        if travel is not None: out['metres_turned'] = metre_score_matrix(q, m, travel, seq_len, metric=metric,
+                                                                         back=turned.emb)
+    return out
+
 # %% ../nbs/16a_localise.ipynb #b5e3e0be
 def sequence_report(query:Embeddings, db:Embeddings, # the query's and the map's embeddings (time order)
                     seq_len:int,                     # K
@@ -308,27 +379,26 @@ def sequence_report(query:Embeddings, db:Embeddings, # the query's and the map's
                     m_yaw:np.ndarray|None=None, # the map's
                     protocol:Protocol=PAPER_PROTOCOL, # which pairs count and how (its `exclude_s`: loop closure)
                     metric=None, speeds=SPEEDS,       # a non-Euclidean distance; the speeds sequences try
-                    q_dist:np.ndarray|None=None, # metres the query has travelled (`travelled`): also in metres
-                    m_dist:np.ndarray|None=None, # the map's
-                   ) -> dict:                        # {'seq_len', 'speeds', 'single', 'sequence'[, 'metres']}
+                    travel:Travel|None=None,    # both forays' distances travelled (`travelled`): also in metres
+                    turned:Embeddings|None=None, # the query's scans turned half a revolution: also with them
+                   ) -> dict:                   # {'seq_len', 'speeds', 'single', 'sequence'[, 'metres', ...]}
     "Recall@1, Recall@P and F1 of single scans and of sequences of `seq_len`, for all queries and per direction."
-    S = score_matrix(query.emb, db.emb, seq_len, speeds, metric=metric)
-    Sm = None if q_dist is None else metre_score_matrix(query.emb, db.emb, q_dist, m_dist, seq_len, metric=metric)
+    Ss = sequence_matrices(query, db, seq_len, speeds, metric, travel, turned)
     rows = np.arange(len(query), dtype=np.float64)[:, None]
     parts = {'all': np.ones(len(query), bool)}
     if q_yaw is not None and m_yaw is not None:
         same = travel_directions(query.xy, q_yaw, db.xy, m_yaw, query.timestamps, db.timestamps,
                                  protocol.exclude_s)
         parts.update(same=same, reversed=~same)
-    rep = dict(seq_len=int(seq_len), speeds=list(speeds), single={}, sequence={}, **({} if Sm is None else
-               dict(metres={}, gap_m=map_step(np.asarray(m_dist, np.float64)) / 2, scales=list(METRE_SCALES))))
+    rep = dict(seq_len=int(seq_len), speeds=list(speeds), single={}, sequence={})
+    if travel is not None: rep.update(metres={}, gap_m=travel.window_gap, scales=list(travel.scales))
+    rep.update({k: {} for k in Ss if k not in rep})
     for name, m in parts.items():
         t = dict(query_t=query.timestamps[m], db_t=db.timestamps)
         rep['single'][name] = place_summary(query.emb[m], db.emb, query.xy[m], db.xy, protocol, metric=metric, **t)
-        rep['sequence'][name] = place_summary(rows[m], np.zeros((len(db), 1)), query.xy[m], db.xy, protocol,
-                                              metric=_lookup(S), **t)
-        if Sm is not None: rep['metres'][name] = place_summary(rows[m], np.zeros((len(db), 1)), query.xy[m], db.xy,
-                                                               protocol, metric=_lookup(Sm), **t)
+        for kind, S in Ss.items():
+            rep[kind][name] = place_summary(rows[m], np.zeros((len(db), 1)), query.xy[m], db.xy, protocol,
+                                            metric=_lookup(S), **t)
     return rep
 
 # %% ../nbs/16a_localise.ipynb #093574bc
@@ -337,7 +407,9 @@ def sequence_markdown(rep:dict,      # from `sequence_report` (or its JSON)
                      ) -> str:
     "Single scans beside sequences (of scans, and in metres where given), per direction, as a Markdown table."
     parts, K = list(rep['single']), rep['seq_len']
-    kinds = [('single', 'single'), ('sequence', f'seq {K}')] + ([('metres', f'seq {K} m')] if 'metres' in rep else [])
+    kinds = [('single', 'single'), ('sequence', f'seq {K}'), ('metres', f'seq {K} m'), ('turned', f'seq {K} turned'),
+             ('metres_turned', f'seq {K} m turned')]
+    kinds = [(k, label) for k, label in kinds if k in rep]
     pct = lambda v: 'undefined' if v is None or not math.isfinite(v) else f'{100 * v:.2f}'
     rap = lambda d, p: d['recall_at_precision'].get(p, d['recall_at_precision'].get(str(p)))
     head = '| metric | ' + ' | '.join(f'{p} {label}' for p in parts for _, label in kinds) + ' |'
