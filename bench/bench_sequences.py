@@ -102,7 +102,7 @@ def main():
     q_yaw, m_yaw = qf.headings[q.index], mf.headings[db.index]
     travel = Travel(travelled(qf)[q.index], travelled(mf)[db.index])
     protocol = PAPER_PROTOCOL
-    rep = sequence_report(q, db, a.seq, q_yaw, m_yaw, protocol, travel=travel, turned=turned)
+    rep = sequence_report(q, db, a.seq, (q_yaw, m_yaw), protocol, travel=travel, turned=turned)
     same = travel_directions(q.xy, q_yaw, db.xy, m_yaw)
     Ss = sequence_matrices(q, db, a.seq, travel=travel, turned=turned)
     D, Dt = embedding_distances(q.emb, db.emb), embedding_distances(turned.emb, db.emb)

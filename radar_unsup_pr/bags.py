@@ -13,7 +13,7 @@ from rosbags.typesys import Stores, get_typestore
 from .core import RadarError
 from .sensors import SENSORS, Sensor, get_sensor, to_microseconds
 from .radar import RadarScan, RESOLUTION, HEADER, decode_scan_image, scan_image, sensors_matching
-from .forays import Foray
+from .forays import Foray, Drive
 
 # %% auto #0
 __all__ = ['GREY8', 'IMAGE_TYPES', 'bag_image', 'header_time', 'message_scan', 'open_bag', 'bag_connections', 'infer_sensor',
@@ -120,7 +120,7 @@ def read_bag(path:str|Path,               # a ROS 1 .bag or ROS 2 bag folder
             yield t, stamp, message_scan(bag_image(msg, where), stamp, sensor, resolution, where)
 
 # %% ../nbs/03a_bags.ipynb #e1c82f16
-class BagForay:
+class BagForay(Drive):
     "A drive recorded in a ROS bag: the scans of one `sensor_msgs/Image` topic, timed by their headers."
     def __init__(self, path:str|Path,             # a ROS 1 .bag file or a ROS 2 bag folder
                  topic:str='/Navtech/Polar',      # the radar's image topic
@@ -139,18 +139,9 @@ class BagForay:
 @patch(as_prop=True)
 def name(self:BagForay) -> str: return f"{self.path.stem}{self.topic.replace('/', '_')}"
 
-@patch
-def __len__(self:BagForay) -> int: return len(self.timestamps)
-
+# %% ../nbs/03a_bags.ipynb #d8dc32ce
 @patch(as_prop=True)
-def duration(self:BagForay) -> float:
-    "Seconds from the first scan's header stamp to the last's."
-    return (self.timestamps[-1] - self.timestamps[0]) / 1e6
-
-@patch
-def __repr__(self:BagForay):
-    sensor = '' if self.sensor is None else f"{self.sensor.name}, "
-    return f"BagForay({self.path.name!r}, {self.topic}, {sensor}{len(self)} scans, {self.duration:.1f} s)"
+def label(self:BagForay) -> str: return f"{self.path.name!r}, {self.topic}"
 
 # %% ../nbs/03a_bags.ipynb #4a2b70f4
 @patch
@@ -162,11 +153,13 @@ def __getitem__(self:BagForay, i:int, # the scan's index
     for _, _, scan in read_bag(self.path, self.topic, self.sensor, self.resolution, t, t + 1): return scan
     raise RadarError(f"{self.path}: {self.topic} message {i} at bag time {t} ns is gone")
 
+# %% ../nbs/03a_bags.ipynb #60f0480f
 @patch
 def __iter__(self:BagForay):
     "The scans in order, streamed."
     return (scan for _, _, scan in read_bag(self.path, self.topic, self.sensor, self.resolution))
 
+# %% ../nbs/03a_bags.ipynb #158687fa
 @patch(as_prop=True)
 def positions(self:BagForay) -> np.ndarray:
     "A bag foray has no poses: `RadarError`."

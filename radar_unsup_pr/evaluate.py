@@ -272,7 +272,7 @@ def add_sequence_results(res:dict,                  # from `evaluate_embeddings`
     "Sequences of `seq_len` scans (and in metres, given both forays' odometry) beside single scans, per direction."
     try: travel = Travel(travelled(query_foray)[query.index], travelled(map_foray)[db.index])
     except RadarError: travel = None                # no odometry: sequences of scans only
-    rep = sequence_report(query, db, seq_len, query_foray.headings[query.index], map_foray.headings[db.index],
+    rep = sequence_report(query, db, seq_len, (query_foray.headings[query.index], map_foray.headings[db.index]),
                           protocol, metric, travel=travel, turned=turned)
     res['sequence'] = jsonable(rep)
     return res

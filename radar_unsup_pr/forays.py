@@ -19,7 +19,7 @@ from .poses import (Poses, read_ins, read_gps, read_radar_odometry, read_mulran_
 
 # %% auto #0
 __all__ = ['POSE_SOURCES', 'LAYOUT_POSES', 'DROPPED', 'read_timestamps', 'foray_layout', 'list_scans', 'foray_sensor',
-           'simulated_resolution', 'Foray', 'png_size', 'foray_scan_shape', 'check_scan_shape', 'find_forays',
+           'simulated_resolution', 'Drive', 'Foray', 'png_size', 'foray_scan_shape', 'check_scan_shape', 'find_forays',
            'check_same_sensor']
 
 # %% ../nbs/03_forays.ipynb #50feefcd
@@ -171,8 +171,22 @@ def simulated_resolution(path:Path, # a foray's folder
     r = s.get('resolution') if isinstance(s, dict) else None
     return float(r) if isinstance(r, (int, float)) and not isinstance(r, bool) and r > 0 else None
 
+# %% ../nbs/03_forays.ipynb #ca422d94
+class Drive:
+    "A drive of scans: its length and duration from `timestamps` (microseconds), described by `label` and `sensor`."
+    def __len__(self) -> int: return len(self.timestamps)
+
+    @property
+    def duration(self) -> float:
+        "Seconds from the first scan to the last."
+        return (self.timestamps[-1] - self.timestamps[0]) / 1e6
+
+    def __repr__(self):
+        sensor = '' if self.sensor is None else f"{self.sensor.name}, "
+        return f"{type(self).__name__}({self.label}, {sensor}{len(self)} scans, {self.duration:.1f} s)"
+
 # %% ../nbs/03_forays.ipynb #4f7606d0
-class Foray:
+class Foray(Drive):
     "One drive in a dataset's layout: scans by index, loaded lazily; positions from its pose files."
     def __init__(self, path:str|Path,         # the foray's folder
                  resolution:float|None=None,  # metres per range bin (None: `simulated_resolution`'s, else the
@@ -204,20 +218,8 @@ class Foray:
 def name(self:Foray) -> str: return self.path.name
 
 # %% ../nbs/03_forays.ipynb #d0e476e7
-@patch
-def __len__(self:Foray) -> int: return len(self.timestamps)
-
-# %% ../nbs/03_forays.ipynb #ab5fd430
 @patch(as_prop=True)
-def duration(self:Foray) -> float:
-    "Seconds from the first scan to the last."
-    return (self.timestamps[-1] - self.timestamps[0]) / 1e6
-
-# %% ../nbs/03_forays.ipynb #2040fdf7
-@patch
-def __repr__(self:Foray):
-    sensor = '' if self.sensor is None else f"{self.sensor.name}, "
-    return f"Foray({self.name!r}, {sensor}{len(self)} scans, {self.duration:.1f} s)"
+def label(self:Foray) -> str: return repr(self.name)
 
 # %% ../nbs/03_forays.ipynb #bf5e9d8d
 @patch

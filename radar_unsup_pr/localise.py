@@ -25,13 +25,14 @@ from .index import index_kind, build_index
 from .bags import bag_sensor, read_bag
 
 # %% auto #0
-__all__ = ['SPEEDS', 'METRE_SCALES', 'TRACK_COLUMNS', 'path_offsets', 'sequence_scores', 'best_path', 'score_matrix',
-           'toy_traverse', 'plot_sequence_matches', 'path_length', 'travelled', 'metre_rows', 'along_map',
-           'metre_sequence_scores', 'map_step', 'Travel', 'metre_score_matrix', 'HalfTurned', 'half_turned',
-           'travel_directions', 'nearest_places', 'place_summary', 'sequence_matrices', 'sequence_report',
-           'sequence_markdown', 'Fix', 'check_input', 'single_scan_index', 'Localiser', 'localise_foray', 'write_track',
-           'is_track', 'check_track_out', 'plot_track', 'localise_bag', 'open_map', 'check_map', 'check_frames',
-           'check_settings', 'localise', 'print_fix', 'rupr_localise', 'main']
+__all__ = ['SPEEDS', 'METRE_SCALES', 'CANDIDATES', 'TRACK_COLUMNS', 'path_offsets', 'sequence_scores', 'best_path',
+           'score_matrix', 'toy_traverse', 'plot_sequence_matches', 'path_length', 'travelled', 'metre_rows',
+           'along_map', 'metre_sequence_scores', 'map_step', 'Travel', 'metre_score_matrix', 'HalfTurned',
+           'half_turned', 'travel_directions', 'nearest_places', 'place_summary', 'sequence_matrices',
+           'sequence_report', 'sequence_markdown', 'Fix', 'check_input', 'approximate_index', 'Localiser', 'unit64',
+           'reach_spans', 'localise_foray', 'write_track', 'is_track', 'check_track_out', 'plot_track', 'localise_bag',
+           'open_map', 'check_map', 'check_frames', 'check_settings', 'LocaliseJob', 'job_localiser', 'localise',
+           'print_fix', 'rupr_localise', 'main']
 
 # %% ../nbs/16a_localise.ipynb #840fe7c4
 SPEEDS = tuple(float(v) for v in np.round(2 ** np.linspace(-1, 1, 9), 4))  # map places per query scan
@@ -150,18 +151,17 @@ def toy_traverse(emb:np.ndarray,   # (m, d) map embeddings
 def plot_sequence_matches(D:np.ndarray,  # (n, m) distances
                           S:np.ndarray,  # (n, m) sequence scores
                           seq_len:int, speeds=SPEEDS, reverse:bool=True,
-                          every:int|None=None, # a path every this many query scans (default: about 12 paths)
                           truth:np.ndarray|None=None, # (n,) true map places, drawn when given
                           title:str='',
                           window:tuple|None=None, # (first, last) map places shown (default: all)
                          ):              # a matplotlib figure
-    "The distance matrix with the single-scan matches and the matched sequence paths."
+    "The distance matrix with the single-scan matches and about 12 matched sequence paths."
     lo, hi = window or (0, D.shape[1])
     fig, ax = plt.subplots(figsize=(7, 7 * min(1.5, max(0.4, len(D) / (hi - lo)))))
     ax.imshow(D, cmap='gray', aspect='auto', interpolation='nearest')
     ax.plot(D.argmin(1), np.arange(len(D)), '.', ms=3, color='tab:orange', label='single scan: nearest place')
     if truth is not None: ax.plot(truth, np.arange(len(D)), '-', lw=0.8, color='tab:green', label='truth')
-    for k, i in enumerate(range(seq_len - 1, len(D), every or max(seq_len, len(D) // 12))):
+    for k, i in enumerate(range(seq_len - 1, len(D), max(seq_len, len(D) // 12))):
         r, c, _ = best_path(D, i, int(S[i].argmin()), seq_len, speeds, reverse)
         ax.plot(c, r, '-', lw=2.5, color='tab:red', label=None if k else f'sequence of {seq_len}: best path')
     title = title or f'distances and sequence matches (K = {seq_len})'
@@ -375,22 +375,21 @@ def sequence_matrices(query:Embeddings, db:Embeddings, # the query's and the map
 # %% ../nbs/16a_localise.ipynb #b5e3e0be
 def sequence_report(query:Embeddings, db:Embeddings, # the query's and the map's embeddings (time order)
                     seq_len:int,                     # K
-                    q_yaw:np.ndarray|None=None, # the query's headings (None: no split by direction)
-                    m_yaw:np.ndarray|None=None, # the map's
+                    headings:tuple|None=None,   # (query's, map's) headings, radians (None: no split by direction)
                     protocol:Protocol=PAPER_PROTOCOL, # which pairs count and how (its `exclude_s`: loop closure)
-                    metric=None, speeds=SPEEDS,       # a non-Euclidean distance; the speeds sequences try
+                    metric=None,                # a non-Euclidean distance
                     travel:Travel|None=None,    # both forays' distances travelled (`travelled`): also in metres
                     turned:Embeddings|None=None, # the query's scans turned half a revolution: also with them
                    ) -> dict:                   # {'seq_len', 'speeds', 'single', 'sequence'[, 'metres', ...]}
     "Recall@1, Recall@P and F1 of single scans and of sequences of `seq_len`, for all queries and per direction."
-    Ss = sequence_matrices(query, db, seq_len, speeds, metric, travel, turned)
+    Ss = sequence_matrices(query, db, seq_len, SPEEDS, metric, travel, turned)
     rows = np.arange(len(query), dtype=np.float64)[:, None]
     parts = {'all': np.ones(len(query), bool)}
-    if q_yaw is not None and m_yaw is not None:
-        same = travel_directions(query.xy, q_yaw, db.xy, m_yaw, query.timestamps, db.timestamps,
+    if headings is not None:
+        same = travel_directions(query.xy, headings[0], db.xy, headings[1], query.timestamps, db.timestamps,
                                  protocol.exclude_s)
         parts.update(same=same, reversed=~same)
-    rep = dict(seq_len=int(seq_len), speeds=list(speeds), single={}, sequence={})
+    rep = dict(seq_len=int(seq_len), speeds=list(SPEEDS), single={}, sequence={})
     if travel is not None: rep.update(metres={}, gap_m=travel.window_gap, scales=list(travel.scales))
     rep.update({k: {} for k in Ss if k not in rep})
     for name, m in parts.items():
@@ -453,11 +452,13 @@ def check_input(x,            # a `RadarScan`, or a (W, W), (1, W, W) or (1, 1, 
         raise RadarError(f"{where}: an image of shape {shape}; the encoder expects one {W} x {W} px image")
 
 # %% ../nbs/16a_localise.ipynb #25b73ec9
-def single_scan_index(database:PlaceDatabase, # the map
-                      seq_len:int,            # K
+CANDIDATES = 64   # places the approximate index proposes for a sequence's newest scan on a large map
+
+# %% ../nbs/16a_localise.ipynb #d9b7a7c8
+def approximate_index(database:PlaceDatabase, # the map
                      ):                       # an `index.PlaceIndex`, or None: exact distances
-    "The approximate index a single-scan localiser searches on a map of 'auto'-approximate size."
-    if seq_len != 1 or index_kind(len(database)) == 'exact': return None
+    "The approximate index a localiser searches on a map of 'auto'-approximate size (its own, or IVF built once)."
+    if index_kind(len(database)) == 'exact': return None
     return database.place_index if database.approximate else build_index(database.emb, 'ivf')
 
 # %% ../nbs/16a_localise.ipynb #470317fa
@@ -470,6 +471,8 @@ class Localiser:
                  reverse:bool=True,     # also match the map driven backwards
                  geometry:ImageGeometry|None=None, # the encoder's images (default: the checkpoint's)
                  bf16:bool=False,       # embed under bfloat16 autocast (~4x faster on AVX-512 BF16 / AMX)
+                 turned:bool=False,     # paths driving the map backwards compare the scan turned half a
+                                        # revolution (`HalfTurned`): a second embedding a scan
                 ):
         if database is None:
             raise RadarError("Localiser: no map; give a PlaceDatabase (or use Localiser.loop_closure)")
@@ -484,7 +487,8 @@ class Localiser:
         self.map_sq = (self.map64 * self.map64).sum(1)                # |d|^2 once, not per scan
         self.map_t = database.timestamps
         self.rows, self.n, self.timing, self.bf16 = deque(maxlen=self.seq_len), 0, {}, bf16
-        self.place_index = single_scan_index(database, self.seq_len)   # None below 'auto''s approximate size
+        self.turned, self.back, self.window = turned, deque(maxlen=self.seq_len), deque(maxlen=self.seq_len)
+        self.place_index = approximate_index(database)   # None below 'auto''s approximate size
 
 # %% ../nbs/16a_localise.ipynb #e3497615
 def _encoder(encoder, geometry):   # (model in eval mode on the CPU, its image geometry)
@@ -513,6 +517,12 @@ def embed(self:Localiser, img:torch.Tensor, where:str='scan') -> np.ndarray: # (
                          f"the map has {self.map64.shape[1]}")
     return e
 
+# %% ../nbs/16a_localise.ipynb #032c40db
+@patch
+def embed_views(self:Localiser, img:torch.Tensor, where:str='scan') -> tuple: # (e, e turned or None)
+    "The image's embedding and, for a `turned` localiser, that of the image turned half a revolution."
+    return self.embed(img, where), (self.embed(quarter_turns(img, 2), where) if self.turned else None)
+
 # %% ../nbs/16a_localise.ipynb #544c8f31
 @patch
 def distances(self:Localiser, e:np.ndarray) -> np.ndarray: # (m,) float32 distances to the map places
@@ -526,10 +536,12 @@ def distances(self:Localiser, e:np.ndarray) -> np.ndarray: # (m,) float32 distan
 
 # %% ../nbs/16a_localise.ipynb #86d8608f
 @patch
-def sequence(self:Localiser, row:np.ndarray) -> np.ndarray: # (m,) sequence scores of the map places
-    "Push the newest distance row and score the best sequences ending now."
-    self.rows.append(row)
-    return sequence_scores(np.stack(self.rows), self.seq_len, self.speeds, self.reverse, len(self.rows) - 1)[0]
+def sequence(self:Localiser, rows:list) -> np.ndarray: # (m,) sequence scores of the map places
+    "Push the newest distance row (and the turned scan's) and score the best sequences ending now."
+    self.rows.append(rows[0])
+    if rows[1] is not None: self.back.append(rows[1])
+    back = np.stack(self.back) if self.turned else None
+    return sequence_scores(np.stack(self.rows), self.seq_len, self.speeds, self.reverse, len(self.rows) - 1, back)[0]
 
 # %% ../nbs/16a_localise.ipynb #c054b744
 @patch
@@ -540,9 +552,12 @@ def update(self:Localiser,
     "Localise one scan: the map place where the best sequence of the last `seq_len` scans ends."
     t = int(timestamp if timestamp is not None else (x.time if isinstance(x, RadarScan) else self.n))
     where, clock = f"scan at t={t}", time.perf_counter()
-    stages = [('image', lambda _: self.image(x, where)), ('embedding', lambda img: self.embed(img, where))]
-    if getattr(self, 'place_index', None) is not None: stages.append(('search', self.nearest))
-    else: stages += [('search', self.distances), ('sequence', self.sequence)]
+    stages = [('image', lambda _: self.image(x, where)), ('embedding', lambda img: self.embed_views(img, where))]
+    index = getattr(self, 'place_index', None)
+    if index is not None and self.seq_len == 1: stages.append(('search', lambda v: self.nearest(v[0])))
+    elif index is not None: stages += [('search', self.candidate_places), ('sequence', self.window_scores)]
+    else: stages += [('search', lambda v: [None if e is None else self.distances(e) for e in v]),
+                     ('sequence', self.sequence)]
     v = None
     for name, f in stages:
         v = f(v)
@@ -551,6 +566,49 @@ def update(self:Localiser,
     j = int(np.argmin(v))
     if not np.isfinite(v[j]): return Fix(-1, np.full(2, np.nan), t, math.inf)
     return Fix(j, self.xy[j].copy(), t, float(v[j]))
+
+# %% ../nbs/16a_localise.ipynb #c9029958
+def unit64(e:np.ndarray) -> np.ndarray: # (d,) float64, unit length
+    "An embedding as the localiser compares it: float64, L2-normalised."
+    return e.astype(np.float64) / np.linalg.norm(e)
+
+# %% ../nbs/16a_localise.ipynb #b37dd330
+@patch
+def candidate_places(self:Localiser, v:tuple) -> np.ndarray: # sorted map places (int64)
+    "Push the newest scan's embeddings into the window; the index's `CANDIDATES` nearest places to it."
+    self.window.append(unit64(v[0]))
+    if v[1] is not None: self.back.append(unit64(v[1]))
+    i, _ = self.place_index.search(self.window[-1][None].astype(np.float32), min(CANDIDATES, len(self.xy)))
+    return np.unique(i[0][i[0] >= 0])
+
+# %% ../nbs/16a_localise.ipynb #3b41f22c
+def reach_spans(places:np.ndarray, # sorted places
+                reach:int,         # places either side a path can reach
+                m:int,             # places in the map
+               ) -> list:          # [(lo, hi)] merged, inside [0, m)
+    "The merged spans of map places within `reach` of any of `places`."
+    spans = []
+    for j in places:
+        lo, hi = max(0, int(j) - reach), min(m, int(j) + reach + 1)
+        if spans and lo <= spans[-1][1]: spans[-1] = (spans[-1][0], max(spans[-1][1], hi))
+        else: spans.append((lo, hi))
+    return spans
+
+# %% ../nbs/16a_localise.ipynb #22efdcc1
+@patch
+def window_scores(self:Localiser, places:np.ndarray) -> np.ndarray: # (m,) float32: inf but at the candidates
+    "Exact sequence scores at the candidate places, from the window's distances to the places paths reach."
+    m, L = len(self.xy), len(self.window)
+    reach = max(int(np.ceil(max(self.speeds) * (self.seq_len - 1))), self.seq_len)
+    W, B = np.stack(self.window), (np.stack(self.back) if self.turned else None)
+    row = np.full(m, np.inf, np.float32)
+    for lo, hi in reach_spans(places, reach, m):
+        sub, sq = self.map64[lo:hi], self.map_sq[lo:hi]
+        dist = lambda E: np.sqrt(np.maximum(sq[None] - 2 * E @ sub.T + (E * E).sum(1)[:, None], 0)).astype(np.float32)
+        S = sequence_scores(dist(W), self.seq_len, self.speeds, self.reverse, L - 1, None if B is None else dist(B))[0]
+        j = places[(places >= lo) & (places < hi)]
+        row[j] = S[j - lo]
+    return row
 
 # %% ../nbs/16a_localise.ipynb #19ebef47
 @patch
@@ -581,6 +639,7 @@ def loop_closure(cls:Localiser,
     self.map64, self.xy, self.map_t = np.zeros((0, 0)), np.zeros((0, 2)), np.zeros(0, np.int64)
     self.exclude_us, self.m, self.recent = int(round(exclude_s * 1e6)), 0, deque(maxlen=self.seq_len)
     self.rows, self.n, self.timing, self.bf16 = deque(maxlen=self.seq_len), 0, {}, bf16
+    self.turned, self.back, self.window, self.place_index = False, deque(maxlen=self.seq_len), deque(maxlen=self.seq_len), None
     return self
 
 # %% ../nbs/16a_localise.ipynb #3b9f5348
@@ -742,16 +801,17 @@ def open_map(path:str|Path,           # a saved database folder, or a map foray 
 
 # %% ../nbs/16a_localise.ipynb #d1f100a2
 def check_map(db:PlaceDatabase, path:Path, # the map and where it came from
-              query:Foray|None,            # the foray to localise (None: a bag)
+              query:str|Path,              # what is localised: a foray folder or a bag
               checkpoint=None,             # the encoder given on the command line (`db.model` is it, loaded)
              ):
     "A `RadarError` unless `db` has positions in a frame `query` shares and was embedded by its encoder."
     if not np.isfinite(db.xy).any(): raise RadarError(f"{path}: the map has no positions (no pose file)")
     key = db.e.key if isinstance(db.e.key, dict) else {}
     poses = (key.get('foray') or {}).get('poses')
-    if query is not None and poses and poses[0] == 'odometry' and not same_path(query.path, path) and db.e.foray != query.name:
+    own = same_path(query, path) or db.e.foray == Path(query).name   # the map's own foray: its own frame
+    if poses and poses[0] == 'odometry' and not own:
         raise RadarError(f"{path}: its positions come from its own radar odometry ({poses[1]}), a frame no other "
-                         f"foray shares; a map needs gps/ins.csv (or gps/gps.csv) to localise another foray")
+                         f"source shares; a map needs gps/ins.csv (or gps/gps.csv) to localise another foray or a bag")
     now = {model_digest(db.model)} | ({model_digest(checkpoint)} if isinstance(checkpoint, (str, Path)) else set())
     same_geometry = key.get('geometry') is None or db.geometry is None or key['geometry'] == db.geometry.to_dict()
     if key.get('model') and (key['model'] not in now or not same_geometry):
@@ -778,36 +838,64 @@ def check_settings(seq:int, exclude_s:float):
     if not (isinstance(exclude_s, (int, float)) and math.isfinite(exclude_s) and exclude_s >= 0):
         raise RadarError(f"--exclude_s must be a number of seconds >= 0, got {exclude_s}")
 
+# %% ../nbs/16a_localise.ipynb #0c80b768
+@dataclass
+class LocaliseJob:
+    "What `rupr_localise` is asked to do (its flags: see `rupr_localise`)."
+    map: str|None = None                # a saved database folder or a map foray folder
+    query: str|None = None              # the foray to localise (or give `bag`)
+    out: str = 'track.csv'              # the track CSV (its figure beside it, .png)
+    checkpoint: str|None = None         # the encoder (default: the database's)
+    seq: int = 1                        # K: scans per sequence
+    loop_closure: bool = False          # against the query's own past instead of a map
+    exclude_s: float = LOOP_CLOSURE_S   # loop closure: the most recent seconds not matched
+    threshold: float|None = None        # loop closure: scores at or below are closures
+    index: str|None = None              # search index of a map embedded now
+    cache_dir: str|None = None          # polar cache folder
+    progress: bool = True               # progress bars
+    bf16: bool = False                  # embed under bfloat16 autocast
+    bag: str|None = None                # a ROS bag to localise instead of `query`
+    topic: str = '/Navtech/Polar'       # the bag's radar topic
+    sensor: str|None = None             # the bag's sensor preset
+    force: bool = False                 # replace an `out` that is not a track
+    turned: bool = False                # backward paths compare the scans turned half a revolution
+
+# %% ../nbs/16a_localise.ipynb #c5d59e76
+def job_localiser(job:LocaliseJob, loop_closure:bool, # the job; whether it closes loops
+                 ) -> tuple:                           # (a `Localiser`, the map's positions or None)
+    "The localiser a job asks for: against its map (checked against what is localised), or its own past."
+    if loop_closure:
+        if job.turned: raise RadarError("--turned needs a --map: loop closure compares the scans as recorded")
+        return Localiser.loop_closure(job.checkpoint, job.seq, job.exclude_s, bf16=job.bf16), None
+    if not (Path(job.map)/'database.json').is_file() and job.bag is None: check_frames(Foray(job.map), Foray(job.query))
+    db = open_map(job.map, job.checkpoint, job.index, job.cache_dir, job.progress)
+    check_map(db, Path(job.map), job.query if job.bag is None else job.bag, job.checkpoint)
+    return Localiser(db, seq_len=job.seq, bf16=job.bf16, turned=job.turned), db.xy
+
 # %% ../nbs/16a_localise.ipynb #182638bc
-def localise(map:str|None=None, query:str|None=None, out:str='track.csv', checkpoint=None, seq:int=1,
-             loop_closure:bool=False, exclude_s:float=LOOP_CLOSURE_S, threshold:float|None=None, index:str|None=None,
-             cache_dir=None, progress:bool=True, bf16:bool=False, bag:str|None=None, topic:str='/Navtech/Polar',
-             sensor:str|None=None, emit=None, force:bool=False) -> list[dict]:
-    "What `rupr_localise` does (see its arguments), raising `RadarError` on bad input; the track rows."
-    if (query is None) == (bag is None):
+def localise(job:LocaliseJob, # what to do
+             emit=None,       # called with each track row of a bag as soon as its scan is read (None: nothing)
+            ) -> list[dict]:  # the track rows
+    "What `rupr_localise` does, raising `RadarError` on bad input; the track rows."
+    if (job.query is None) == (job.bag is None):
         raise RadarError("give --query (the foray to localise) or --bag (a ROS bag), one of them")
-    if map is None and not loop_closure:
+    if job.map is None and not job.loop_closure:
         raise RadarError("give --map (a database or a foray), or --loop_closure")
-    check_settings(seq, exclude_s)
-    loop_closure = loop_closure or (query is not None and same_path(map, query)) # the query as its own map
-    out = check_track_out(out, [p for p in (map, query, checkpoint, bag) if p is not None], force)
-    qf = Foray(query) if bag is None else None
-    if loop_closure: loc, map_xy = Localiser.loop_closure(checkpoint, seq, exclude_s, bf16=bf16), None
-    else:
-        if not (Path(map)/'database.json').is_file(): check_frames(Foray(map), qf)
-        db = open_map(map, checkpoint, index, cache_dir, progress)
-        check_map(db, Path(map), qf, checkpoint)
-        loc, map_xy = Localiser(db, seq_len=seq, bf16=bf16), db.xy
-    if qf is not None: rows = localise_foray(loc, qf, threshold, progress)
+    check_settings(job.seq, job.exclude_s)
+    loop_closure = job.loop_closure or (job.query is not None and same_path(job.map, job.query)) # its own map
+    inputs = [p for p in (job.map, job.query, job.checkpoint, job.bag) if p is not None]
+    out = check_track_out(job.out, inputs, job.force)
+    loc, map_xy = job_localiser(job, loop_closure)
+    if job.bag is None: rows = localise_foray(loc, Foray(job.query), job.threshold, job.progress)
     else:
         rows = []
-        for r in localise_bag(loc, bag, topic, sensor, threshold):   # each fix as soon as its scan is read
+        for r in localise_bag(loc, job.bag, job.topic, job.sensor, job.threshold):   # each fix as it is read
             rows.append(r)
             if emit is not None: emit(r)
     write_track(out, rows)
     xy = map_xy if map_xy is not None else np.array([[r['true_x'], r['true_y']] for r in rows])
-    name = qf.name if qf is not None else f"{Path(bag).name} {topic}"
-    fig = plot_track(xy, rows, f"{name}: K = {seq}" + (' (loop closure)' if loop_closure else ''))
+    name = Path(job.query).name if job.bag is None else f"{Path(job.bag).name} {job.topic}"
+    fig = plot_track(xy, rows, f"{name}: K = {job.seq}" + (' (loop closure)' if loop_closure else ''))
     fig.savefig(Path(out).with_suffix('.png'), dpi=100, bbox_inches='tight')
     plt.close(fig)
     return rows
@@ -836,11 +924,13 @@ def rupr_localise(map:str=None,           # a saved PlaceDatabase folder, or a m
                   topic:str='/Navtech/Polar', # the bag's radar topic (sensor_msgs/Image)
                   sensor:str=None,        # the bag's sensor preset (default: its images' geometry tells)
                   force:bool=False,       # replace an --out file that is not a track of rupr_localise
+                  turned:bool=False,      # paths driving the map backwards compare each scan turned half a
+                                          # revolution (a second embedding a scan; lifts reversed drives)
                  ):
     "Localise a radar foray or ROS bag against a map (or its own past), one fix per scan: a track CSV and its figure."
-    args = (map, query, out, checkpoint, seq, loop_closure, exclude_s, threshold, index, cache_dir, not quiet,
-            bf16, bag, topic, sensor, None if quiet else print_fix, force)
-    with command_errors('rupr_localise'): rows = localise(*args)
+    job = LocaliseJob(map, query, out, checkpoint, seq, loop_closure, exclude_s, threshold, index, cache_dir,
+                      not quiet, bf16, bag, topic, sensor, force, turned)
+    with command_errors('rupr_localise'): rows = localise(job, None if quiet else print_fix)
     err = np.array([r['error_m'] for r in rows], np.float64)
     summary = f"; median error {np.nanmedian(err):.1f} m" if np.isfinite(err).any() else ''
     print(f"{len(rows)} scans localised{summary}: {out}, {Path(out).with_suffix('.png')}")

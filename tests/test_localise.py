@@ -136,7 +136,7 @@ def test_reproduce_sequence_tables(tmp_path):
     q, truth = toy_traverse(m, [(50, 150, 1.0)], noise=0.5)
     xy = np.stack([np.arange(400.), np.zeros(400)], 1)
     qe, me = Embeddings(q, np.arange(len(q)) * 250_000, xy[truth]), Embeddings(m, np.arange(400) * 250_000, xy)
-    rep = sequence_report(qe, me, 5, np.zeros(len(q)), np.zeros(400), PAPER_PROTOCOL.but(radius=3, pos_radius=3, neg_radius=6))
+    rep = sequence_report(qe, me, 5, (np.zeros(len(q)), np.zeros(400)), PAPER_PROTOCOL.but(radius=3, pos_radius=3, neg_radius=6))
     files = write_sequence_results(tmp_path, {'vTR2': {'sequence': rep}, 'raw': {'sequence': rep}})
     assert [f.name for f in files] == ['sequence.csv', 'sequence.md']
     rows = read(tmp_path/'sequence.csv')
