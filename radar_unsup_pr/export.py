@@ -200,6 +200,7 @@ def quantize_onnx(src:str|Path,      # a float32 ONNX encoder (`export_onnx`)
                   out:str|Path,      # the int8 file to write
                   images:np.ndarray, # (n, 1, W, W) calibration images
                   meta:dict,         # the metadata to store (`export_metadata`, with the quantization's)
+                  reduce_range:bool=False, # 7-bit weights (for CPUs whose 8-bit dot products saturate)
                  ) -> Path:
     "An int8 copy of an ONNX encoder: per-channel int8 weights, uint8 activations calibrated on `images`."
     import logging, tempfile, onnx
@@ -210,7 +211,7 @@ def quantize_onnx(src:str|Path,      # a float32 ONNX encoder (`export_onnx`)
         with tempfile.TemporaryDirectory() as d:
             quant_pre_process(str(src), f'{d}/pre.onnx')
             quantize_static(f'{d}/pre.onnx', str(out), calibration_reader(images), quant_format=QuantFormat.QOperator,
-                            per_channel=True, reduce_range=True, activation_type=QuantType.QUInt8,
+                            per_channel=True, reduce_range=reduce_range, activation_type=QuantType.QUInt8,
                             weight_type=QuantType.QInt8, op_types_to_quantize=['Conv'],
                             calibrate_method=CalibrationMethod.MinMax)
     finally: logging.disable(logging.NOTSET)
@@ -224,7 +225,7 @@ def export_int8(run:str|Path,          # a run folder or checkpoint (from `rupr_
                 out:str|Path,          # the .onnx file to write
                 calibration,           # a foray folder (or a `Foray`) whose scans calibrate the activations
                 scans:int=32,          # calibration scans, spread over the foray
-                min_cosine:float=0.9,  # the lowest cosine to PyTorch's embedding accepted on those scans (a sanity check)
+                min_cosine:float=0.99, # the lowest cosine to PyTorch's embedding accepted on those scans
                 force:bool=False,      # replace an existing file that is not an export
                ) -> Path:
     "Export a trained encoder as an int8 ONNX file calibrated on a foray's scans, checked against PyTorch."
@@ -236,7 +237,7 @@ def export_int8(run:str|Path,          # a run folder or checkpoint (from `rupr_
     model, geometry = load_encoder(run, 'cpu')
     images = calibration_images(foray, geometry, scans)
     meta = dict(export_metadata(geometry, model.dim, str(run)), precision='int8',
-                calibration=dict(foray=str(foray.path), scans=len(images), method='minmax, per-channel weights'))
+                calibration=dict(foray=str(foray.path), scans=len(images), method='minmax, per-channel 8-bit weights'))
     with torch.no_grad(): ref = model(torch.from_numpy(images)).numpy()
     def write(tmp):
         with tempfile.TemporaryDirectory() as d:
@@ -298,6 +299,7 @@ def rupr_export(run:str,           # the run folder or checkpoint file to export
                 int8:bool=False,   # quantize to int8 (ONNX only): int8 weights per channel, uint8 activations
                 calibration:str=None, # --int8: the foray folder whose scans calibrate the activations
                 calibration_scans:int=32, # --int8: how many of its scans, spread over it
+                min_cosine:float=0.99, # --int8: refuse the file if an embedding of those scans is less alike
                 force:bool=False,  # replace an existing file that rupr_export did not write
                ):
     "Export a trained encoder to ONNX or TorchScript (float32, or int8 ONNX), its image geometry in the file."
@@ -305,7 +307,7 @@ def rupr_export(run:str,           # the run folder or checkpoint file to export
         if out is None: raise RadarError("--out FILE is required")
         if int8 and (format != 'onnx' or calibration is None):
             raise RadarError("--int8 needs --format onnx and --calibration FORAY (the scans to calibrate on)")
-        p = (export_int8(run, out, calibration, calibration_scans, force=force) if int8
+        p = (export_int8(run, out, calibration, calibration_scans, min_cosine, force) if int8
              else export_run(run, out, format, force=force))
     m = read_export_metadata(p)
     print(f"wrote {p} ({format}{', int8' if int8 else ''}): (n, 1, {m['cart_width']}, {m['cart_width']}) images "

@@ -82,3 +82,16 @@ def test_bad_input_one_line_error(tmp_path, args, message):
 def test_help_lists_the_options():
     r = rupr_export('--help')
     assert r.returncode == 0 and '--format' in r.stdout and '--out' in r.stdout and 'onnx' in r.stdout
+
+def test_int8_end_to_end_and_its_fidelity_guard(tmp_path):
+    "--int8 writes a file ONNX Runtime opens; --min_cosine above 1 refuses it, in one line, leaving no file."
+    from radar_unsup_pr.testing import write_toy_foray
+    run, cal = random_run(tmp_path/'run'), write_toy_foray(tmp_path/'cal', n=8, n_bins=1100)
+    r = rupr_export(run, '--int8', '--calibration', cal, '--calibration_scans', 4, '--out', tmp_path/'i8.onnx')
+    assert r.returncode == 0, r.stderr
+    meta = json.loads({p.key: p.value for p in onnx.load(str(tmp_path/'i8.onnx')).metadata_props}[META_KEY])
+    assert meta['precision'] == 'int8' and meta['calibration']['scans'] == 4
+    r = rupr_export(run, '--int8', '--calibration', cal, '--min_cosine', 1.01, '--out', tmp_path/'no.onnx')
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1 and 'below 1.01' in lines[0], r.stderr
+    assert not (tmp_path/'no.onnx').exists()

@@ -69,6 +69,17 @@ def test_map_foray_with_sequences(world, tmp_path):
     assert 'scans localised; median error' in r.stdout
 
 
+def test_turned_sequences(world, tmp_path):
+    "--turned: each scan embedded also turned half a revolution; the query follows the map's way, so fixes stay good."
+    out = tmp_path/'turned.csv'
+    r = cli('--map', world['map'], '--query', world['query'], '--checkpoint', world['run'], '--seq', 3, '--turned',
+            '--out', out, '--cache_dir', world['cache'], '--quiet')
+    assert r.returncode == 0, r.stderr
+    rows = read(out)
+    err = np.array([float(x['error_m']) for x in rows])
+    assert len(rows) == N // 2 and np.isfinite(err).all() and np.median(err) < 5
+
+
 def test_saved_database_names_its_encoder(world, tmp_path):
     PlaceDatabase.from_checkpoint(world['run']/'checkpoint.pt', Foray(world['map']), out=tmp_path/'db',
                                   cache_dir=world['cache'], progress=False, device='cpu')
@@ -110,6 +121,7 @@ def bad_database(folder, emb):
     ('another sensor', "another sensor's geometry"),
     ('empty database', 'emb must be (N, D)'),
     ('NaN embeddings', 'contain NaN or inf'),
+    ('turned loop closure', '--turned needs a --map'),
 ])
 def test_bad_input(world, tmp_path, case, message):
     base = ['--query', world['query'], '--checkpoint', world['run'], '--out', tmp_path/'t.csv', '--cache_dir',
@@ -119,7 +131,8 @@ def test_bad_input(world, tmp_path, case, message):
             'longer than the map': lambda: ['--map', world['map'], '--seq', N + 1] + base,
             'another sensor': lambda: ['--map', world['map'], '--query', world['short']] + base[2:],
             'empty database': lambda: ['--map', bad_database(tmp_path/'db', np.zeros((0,)))] + base,
-            'NaN embeddings': lambda: ['--map', bad_database(tmp_path/'db', np.full((3, 4), np.nan))] + base}[case]()
+            'NaN embeddings': lambda: ['--map', bad_database(tmp_path/'db', np.full((3, 4), np.nan))] + base,
+            'turned loop closure': lambda: ['--loop_closure', '--turned'] + base}[case]()
     r = cli(*argv)
     assert r.returncode == 2, (r.returncode, r.stderr)
     lines = r.stderr.strip().splitlines()
