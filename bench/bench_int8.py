@@ -8,8 +8,8 @@ int8 export against its float32 self on the default benchmark.
 
     python bench/bench_int8.py WORLD TRAINED_RUN [OUT.json]  # WORLD: a folder with map/, query/, train-00/
 
-Latency is the best of 3 (wall clock and this process's CPU time): on a shared machine the CPU time is the
-steadier figure. The int8 files are calibrated on 32 scans of the world's train-00 foray (a foray neither map
+Latency is the best of 6 (wall clock and this process's CPU time), the ways measured in turns so that a change of
+load hits all alike: on a shared machine the CPU time is the steadier figure. The int8 files are calibrated on 32 scans of the world's train-00 foray (a foray neither map
 nor query). OUT.json (default nbs/results/int8.json) holds the results; the export chapter (13a) shows them.
 """
 import json, os, sys, tempfile, time
@@ -33,19 +33,25 @@ def best_of(fn, reps=3):
         wall, cpu = min(wall, time.perf_counter() - w), min(cpu, time.process_time() - c)
     return 1e3 * wall, 1e3 * cpu
 
-def latency(run, f32, i8s):
+def latency(run, f32, i8s, reps=5):
+    "Best wall and CPU ms of each way, measured in turns (one of each, `reps` times), so that load hits all alike."
     model, g = load_encoder(run, 'cpu')
     x = np.random.default_rng(0).random((1, 1, g.cart_width, g.cart_width), np.float32)
     db = np.random.default_rng(1).normal(size=(10_000, 128)).astype(np.float32)
     search = lambda e: int(np.argmax(db @ e[0]))
-    rows = {}
-    with torch.inference_mode():
-        rows['PyTorch float32'] = best_of(lambda: model(torch.from_numpy(x)).numpy())
+    def torch_f32():
+        with torch.inference_mode(): return model(torch.from_numpy(x)).numpy()
+    ways = {'PyTorch float32': torch_f32}
     for name, f in [('ONNX Runtime float32', f32)] + [(f'ONNX Runtime int8 ({k})', f) for k, f in i8s.items()]:
         enc = ExportedEncoder(f)
-        rows[name] = best_of(lambda: enc(x))
-        rows[name + ' + search (10,000 places)'] = best_of(lambda: search(enc(x)))
-    return rows
+        ways[name] = lambda enc=enc: enc(x)
+        ways[name + ' + search (10,000 places)'] = lambda enc=enc: search(enc(x))
+    best = {k: (np.inf, np.inf) for k in ways}
+    for _ in range(reps + 1):
+        for k, fn in ways.items():
+            w, c = best_of(fn, reps=1)
+            best[k] = (min(best[k][0], w), min(best[k][1], c))
+    return best
 
 def conv_flops(run):
     "The encoder's convolution FLOP for one image (2 x multiply-adds)."
