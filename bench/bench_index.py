@@ -26,6 +26,12 @@ Again later, IVF alone (`--sizes 250000 --kinds ivf`), load average 11.5-13.3:
 
        250000    ivf   yes    104.2      524       6694      55262    1.0000  {nlist 2048, breadth 4}
 
+And with exact search beside it (`--sizes 250000 --kinds exact ivf`), load average 9.9 falling to 8.5 (still
+four times the cores: no quiet moment came):
+
+       250000  exact            0.6      512        198       1023    1.0000  {}
+       250000    ivf   yes     60.5      524       8298      34750    1.0000  {nlist 2048, breadth 4}
+
 ('-': that run predates the CPU-time column.) At 250,000 places IVF meets the 0.99 agreement target
 (1.0000) and the 10,000 q/s target by CPU time (41,000 q/s on 2 cores' worth of CPU), not by wall time on
 this loaded machine (8,200 q/s).
