@@ -27,7 +27,7 @@ from .bags import bag_sensor, read_bag
 # %% auto #0
 __all__ = ['SPEEDS', 'METRE_SCALES', 'CANDIDATES', 'TRACK_COLUMNS', 'path_offsets', 'sequence_scores', 'best_path',
            'score_matrix', 'toy_traverse', 'plot_sequence_matches', 'path_length', 'travelled', 'metre_rows',
-           'along_map', 'metre_sequence_scores', 'map_step', 'Travel', 'metre_score_matrix', 'HalfTurned',
+           'along_map', 'map_step', 'Travel', 'metre_sequence_scores', 'metre_score_matrix', 'HalfTurned',
            'half_turned', 'travel_directions', 'nearest_places', 'place_summary', 'sequence_matrices',
            'sequence_report', 'sequence_markdown', 'Fix', 'check_input', 'approximate_index', 'Localiser', 'unit64',
            'reach_spans', 'localise_foray', 'write_track', 'is_track', 'check_track_out', 'plot_track', 'localise_bag',
@@ -216,33 +216,6 @@ def along_map(m_dist:np.ndarray, # (m,) metres along the map at each place (non-
     cols[:, d == 0] = np.arange(len(m_dist))
     return np.where((target < m_dist[0] - tol) | (target > m_dist[-1] + tol), -1, cols)
 
-# %% ../nbs/16a_localise.ipynb #fdabe695
-def metre_sequence_scores(D:np.ndarray,      # (R, m) distances: query scans (time order) x map places
-                          q_dist:np.ndarray, # (R,) metres the query has travelled at each row
-                          m_dist:np.ndarray, # (m,) metres along the map at each place
-                          seq_len:int,       # K: scans per window
-                          gap:float,         # metres between the window's scans, at least
-                          scales=METRE_SCALES, reverse:bool=True,
-                          history:int=0,     # leading rows of D that are history only
-                          back:np.ndarray|None=None, # (R, m) the turned scans' distances, for the paths driving
-                                             # the map backwards (default: D itself; see `sequence_scores`)
-                         ) -> np.ndarray:    # (R - history, m) float32; inf: no path inside the map
-    "The best distance-aligned path's mean distance for every (query scan, map place)."
-    D, q_dist, m_dist = _check_matrix(D, 1), np.asarray(q_dist, np.float64), np.asarray(m_dist, np.float64)
-    Db = D if back is None else _check_matrix(back, 1)
-    if Db.shape != D.shape: raise RadarError(f"sequences in metres: back is {Db.shape}, the distances {D.shape}")
-    v = np.array([s * c for s in ((1.0, -1.0) if reverse else (1.0,)) for c in scales])
-    out = np.empty((len(D) - history, D.shape[1]), np.float32)
-    for i in range(history, len(D)):
-        r = metre_rows(q_dist, i, seq_len, gap)
-        cols = along_map(m_dist, q_dist[i] - q_dist[r], v, gap)
-        g = np.maximum(cols, 0)
-        s = D[r[None, :, None], g].mean(1) if back is None else np.concatenate(   # v: the map's way first
-            [M[r[None, :, None], g[k]].mean(1) for M, k in ((D, v > 0), (Db, v < 0))])
-        s[(cols < 0).any(1)] = np.inf
-        out[i - history] = s.min(0)
-    return out
-
 # %% ../nbs/16a_localise.ipynb #0de92e92
 def map_step(m_dist:np.ndarray, # (m,) metres along the map
             ) -> float:         # metres per map place
@@ -263,6 +236,32 @@ class Travel:
     @property
     def window_gap(self) -> float: return self.gap or map_step(np.asarray(self.map, np.float64)) / 2
 
+# %% ../nbs/16a_localise.ipynb #fdabe695
+def metre_sequence_scores(D:np.ndarray,      # (R, m) distances: query scans (time order) x map places
+                          travel:Travel,     # metres travelled by the rows (`query`, one a row) and the map
+                          seq_len:int,       # K: scans per window
+                          reverse:bool=True, # also paths driving the map backwards
+                          history:int=0,     # leading rows of D that are history only
+                          back:np.ndarray|None=None, # (R, m) the turned scans' distances, for the paths driving
+                                             # the map backwards (default: D itself; see `sequence_scores`)
+                         ) -> np.ndarray:    # (R - history, m) float32; inf: no path inside the map
+    "The best distance-aligned path's mean distance for every (query scan, map place)."
+    D, q_dist, m_dist = _check_matrix(D, 1), np.asarray(travel.query, np.float64), np.asarray(travel.map, np.float64)
+    gap = travel.window_gap
+    Db = D if back is None else _check_matrix(back, 1)
+    if Db.shape != D.shape: raise RadarError(f"sequences in metres: back is {Db.shape}, the distances {D.shape}")
+    v = np.array([s * c for s in ((1.0, -1.0) if reverse else (1.0,)) for c in travel.scales])
+    out = np.empty((len(D) - history, D.shape[1]), np.float32)
+    for i in range(history, len(D)):
+        r = metre_rows(q_dist, i, seq_len, gap)
+        cols = along_map(m_dist, q_dist[i] - q_dist[r], v, gap)
+        g = np.maximum(cols, 0)
+        s = D[r[None, :, None], g].mean(1) if back is None else np.concatenate(   # v: the map's way first
+            [M[r[None, :, None], g[k]].mean(1) for M, k in ((D, v > 0), (Db, v < 0))])
+        s[(cols < 0).any(1)] = np.inf
+        out[i - history] = s.min(0)
+    return out
+
 # %% ../nbs/16a_localise.ipynb #aeba878b
 def metre_score_matrix(q:np.ndarray, db:np.ndarray, # (n, d) query (time order) and (m, d) map embeddings
                        travel:Travel,                # their distances travelled and the window's spacing
@@ -282,8 +281,8 @@ def metre_score_matrix(q:np.ndarray, db:np.ndarray, # (n, d) query (time order) 
         r = metre_rows(q_dist, a, seq_len, gap)
         lo = int(r[-1]) if len(r) == seq_len else 0         # every window of the block reaches back no further
         Db = None if back is None else dist(np.asarray(back)[lo:a + block], db)
-        out[a:a + block] = metre_sequence_scores(dist(q[lo:a + block], db), q_dist[lo:a + block], m_dist, seq_len,
-                                                 gap, travel.scales, reverse, a - lo, Db)
+        part = Travel(q_dist[lo:a + block], m_dist, gap, travel.scales)
+        out[a:a + block] = metre_sequence_scores(dist(q[lo:a + block], db), part, seq_len, reverse, a - lo, Db)
     return out
 
 # %% ../nbs/16a_localise.ipynb #4c18d83f
