@@ -26,6 +26,17 @@ Measured on a shared 2-core Xeon (load average 4.4), 1 thread, median ms per sca
 The paper's VGG-19 at 256 px does not keep up at 4 Hz on one core in float32 (~2.3 Hz); under bfloat16
 autocast it does, narrowly here. A separate measurement of the bf16 forward pass alone (same machine,
 other load) took 95 ms CPU; CPU time on a shared core still grows when the sibling hyperthread is busy.
+
+Since then a sequence on a map of 'auto'-approximate size scores exact windows only at the approximate index's
+CANDIDATES nearest places to its newest scan. Again at 250,000 places, K = 10 (`--places 250000 --seq 10
+--scans 10`, load average 8.6 falling to 5.1; this run's CPU has no bfloat16 arithmetic, so bf16 is emulated):
+
+          encoder   places   K     image embedding    search  sequence    total   CPU ms  4 Hz?
+      quick 64 px   250000  10       7.2       9.2       0.4       6.8     23.1     13.4    yes
+     paper 256 px   250000  10       5.7     911.6       0.5       7.0    922.2    626.1     NO
+       paper bf16   250000  10       4.4    8248.0       0.5       6.3   8258.9   5593.9     NO
+
+The search and sequence stages at 250,000 places take 7 ms together instead of 34.
 """
 import argparse, os, tempfile, time
 from pathlib import Path
