@@ -20,7 +20,7 @@ from .cache import ForayCache, ImageGeometry
 from .sampling import InstanceSampler, SamplerSettings, Batch, load_batch, check_variant
 from .model import (RadarEncoder, build_encoder, encoder_checkpoint, read_checkpoint, INPUT_NORMS,
                                   save_checkpoint_file)
-from .loss import isif_loss, variance_term
+from .loss import isif_loss, variance_term, push_queue
 from .health import HEALTH, CollapseWarning, health_batch, health_of, warn_collapse
 from .distributed import DEVICES, Dist, start_process
 from .schedule import SCHEDULES, lr_at
@@ -80,6 +80,8 @@ class TrainConfig(Profile):
     tolerance: float = SamplerSettings.tolerance             # `--set` does
     shift: float = SamplerSettings.shift                     # (translation augmentation: 0, none)
     variance_weight: float = 0.0        # weight of a VICReg-style variance term added to the loss (0: none)
+    queue: int = 0                      # past embeddings kept as more instances of the loss, MoCo-style
+                                        # (0: none; each rank keeps its own)
     pool: str = 'avg'                   # global pooling of the encoder
     pretrained: str|None = None         # torchvision VGG-19 state dict to start from (channel_div=1 only)
     cache_dir: str|None = None          # where polar caches go (default ~/.cache/radar_unsup_pr)
@@ -124,6 +126,7 @@ CHECKS = {   # setting -> (test of its value, what it must be); the sampler's ar
     'temperature': (lambda v: _is_num(v) and v > 0, "a finite number > 0"),
     'variance_weight': (lambda v: _is_num(v) and v >= 0, "a finite number >= 0"),
     'seed': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
+    'queue': (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
     'steps': (lambda v: v is None or (_is_int(v) and v >= 1), "an integer >= 1 (or none)"),
     'epoch_steps': (lambda v: v is None or (_is_int(v) and v >= 1), "an integer >= 1 (or none)"),
     'pool': (lambda v: v in ('avg', 'max'), "'avg' or 'max'"),
@@ -276,6 +279,7 @@ class Run:
     step: int = 0
     gstep: int = 0            # optimiser steps taken
     health: torch.Tensor|None = None  # images of the scans whose embedding health is logged (`health_batch`)
+    queue: torch.Tensor|None = None   # the loss's queue of past embeddings, newest first (`cfg.queue` > 0)
 
     @property
     def ck_path(self) -> Path: return self.out/'checkpoint.pt'
@@ -326,6 +330,7 @@ def restore(run:Run, ck:dict):
     run.model.load_state_dict(ck['model'])
     run.opt.load_state_dict(ck['optimizer'])
     run.epoch, run.step, run.gstep = ck['epoch'], ck['step'], ck['global_step']
+    run.queue = ck.get('queue')
     torch.set_rng_state(ck['rng']['torch'])
     if run.device.type == 'cuda' and ck['rng'].get('cuda') is not None:
         torch.cuda.set_rng_state(ck['rng']['cuda'])
@@ -371,7 +376,7 @@ def train_step(run:Run, x:torch.Tensor, # the batch's images
     "One optimiser step on the images `x`; a `RadarError` if the loss is not finite."
     with torch.autocast('cuda', dtype=torch.bfloat16, enabled=run.amp):
         z = run.net(x)
-    loss = isif_loss(z, run.cfg.temperature)
+    loss = isif_loss(z, run.cfg.temperature, run.queue)
     if run.cfg.variance_weight: loss = loss + run.cfg.variance_weight * variance_term(z)
     lv = loss.detach().clone()
     if run.d.world > 1:
@@ -385,6 +390,7 @@ def train_step(run:Run, x:torch.Tensor, # the batch's images
     run.opt.zero_grad(set_to_none=True)
     loss.backward()
     run.opt.step()
+    run.queue = push_queue(run.queue, z, run.cfg.queue)
     return lv
 
 # %% ../nbs/13_train.ipynb #0f5b9f12
@@ -394,9 +400,10 @@ def save_checkpoint(run:Run):
     e, s = run.epoch, run.step
     cuda = torch.cuda.get_rng_state() if run.device.type == 'cuda' else None
     rng = dict(torch=torch.get_rng_state(), cuda=cuda)
+    queue = dict(queue=run.queue) if run.cfg.queue else {}   # resumes with the queue it had
     ck = encoder_checkpoint(run.model, run.cfg.geometry, optimizer=run.opt.state_dict(), epoch=e, step=s,
                             global_step=run.gstep, config=asdict(run.cfg),
-                            sampler=run.sampler.state_dict() | dict(epoch=e, step=s), rng=rng, run=run.info)
+                            sampler=run.sampler.state_dict() | dict(epoch=e, step=s), rng=rng, run=run.info, **queue)
     save_checkpoint_file(ck, run.ck_path)
 
 # %% ../nbs/13_train.ipynb #10e67816
