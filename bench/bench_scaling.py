@@ -9,7 +9,7 @@ A world is a folder with split.json (its map and query) and its training forays;
 split's (the same world's later forays, see --extend) are used in name order after the split's own.
 
     python bench/bench_scaling.py --world 0:runs/demo/world --out nbs/results/scaling --work /tmp/scaling
-    python bench/bench_scaling.py --world 0:W --extend 0:W:40   # render W's forays train-NN up to 40 first
+    python bench/bench_scaling.py --world 0:W --extend 0:40   # render W's forays train-NN up to 40 first
 """
 import argparse, csv, json, os, time
 from dataclasses import asdict
@@ -127,7 +127,7 @@ if __name__ == '__main__':
     a = ap.parse_args()
     dirs = {int(s): Path(d) for s, d in (w.split(':', 1) for w in a.world)}
     for e in a.extend:
-        s, n = ints(e)
+        s, n = (int(v) for v in e.split(':'))
         extend_world(dirs[s], n)
     worlds, work, boot = {s: world_forays(d) for s, d in dirs.items()}, Path(a.work), Bootstrap()
     for s in worlds:
