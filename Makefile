@@ -8,7 +8,7 @@ TORCH ?= torch==2.13.0
 # Flags of notebook cells to run besides the plain ones: `cuda` where a GPU is present.
 CUDA_FLAG = $(shell $(BIN)/python -c "import torch; print('cuda' if torch.cuda.is_available() else '')" 2>/dev/null)
 
-.PHONY: demo test test-slow sync nbtest pytest bench research docs readme clean
+.PHONY: demo test test-slow sync nbtest pytest bench research research-seeds docs readme clean
 
 $(BIN)/.installed: settings.ini setup.py
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -51,9 +51,22 @@ RESEARCH_BENCH := bench/bench_calibration.py bench/bench_ablations.py bench/benc
 bench: $(BIN)/.installed
 	@for f in $(filter-out $(RESEARCH_BENCH),$(wildcard bench/bench_*.py)); do echo "== $$f"; $(BIN)/python $$f || exit 1; done
 
-## make research: the world's calibration and the encoder's ablations, rewriting nbs/results/ (hours on a CPU).
-research: $(BIN)/.installed
+## make research: the world's calibration and the encoder's ablations, rewriting nbs/results/ (hours on a CPU),
+## then research-seeds.
+research: $(BIN)/.installed research-seeds
 	@for f in $(RESEARCH_BENCH); do echo "== $$f"; $(BIN)/python $$f || exit 1; done
+
+## make research-seeds: every variant trained on 3 seeds and every baseline, on the default world of each world seed
+## (0 and 1), each published into nbs/results/seeds-world<S> when it finishes (hours on a CPU). Resumable: a finished
+## training or embedding is reused, an interrupted one resumed; a world's tables are published only when complete.
+RESEARCH_WORLDS ?= 0 1
+RESEARCH_TRAIN_SEEDS ?= 3
+RESEARCH_OUT ?= runs/research
+RESEARCH_PUBLISH ?= nbs/results/seeds-world
+research-seeds: $(BIN)/.installed
+	@for w in $(RESEARCH_WORLDS); do echo "== world seed $$w"; \
+	  $(BIN)/rupr_reproduce --profile quick --world-seed $$w --train-seeds $(RESEARCH_TRAIN_SEEDS) --quiet \
+	    --out $(RESEARCH_OUT)/world-seed$$w --publish $(RESEARCH_PUBLISH)$$w $(RESEARCH_ARGS) || exit 1; done
 
 ## make docs: the documentation site, offline, in docs/_site (nbdev's processors + nbconvert; no Quarto).
 ## A notebook on which nbdev's exec_show_docs fails is built from its stored show_doc outputs, with a warning.

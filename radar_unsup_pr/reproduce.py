@@ -24,40 +24,56 @@ from .evaluate import (foray_embeddings, evaluate_embeddings, add_sequence_resul
 from .localise import sequence_markdown
 from .figures import write_bar_charts
 from .simulate import (is_simulated, DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH, default_configs,
-                                     world_settings, simulate_world)
+                                     world_settings, simulate_world, default_tests)
 
 # %% auto #0
-__all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'PAPER', 'PAPER_F_SCORES', 'COMPARED', 'Split', 'check_split',
-           'read_split', 'read_manifest', 'write_manifest', 'check_experiment_out', 'world_folder', 'default_settings',
-           'world_is_there', 'world_leftovers', 'default_world', 'training_key', 'stale_run', 'train_variants',
-           'evaluate_one', 'result_row', 'results_rows', 'pct', 'results_markdown', 'write_results', 'read_results',
-           'sequence_row', 'write_sequence_results', 'comparison_markdown', 'paper_claims', 'claim_comparisons',
-           'claim_intervals', 'claim_verdict', 'claims_markdown', 'check_experiment', 'experiment_data', 'Experiment',
-           'evaluate_models', 'seed_summary', 'seeds_markdown', 'train_more_seeds', 'write_seed_results', 'reproduce',
-           'run_experiment', 'rupr_reproduce', 'main']
+__all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'LANES', 'SPREAD', 'PAPER', 'PAPER_F_SCORES', 'COMPARED', 'PUBLISHED',
+           'PUBLISH_MARK', 'Split', 'check_split', 'read_split', 'read_manifest', 'write_manifest',
+           'check_experiment_out', 'world_folder', 'default_settings', 'world_is_there', 'world_leftovers',
+           'default_world', 'training_key', 'stale_run', 'train_variants', 'pair_folder', 'score_model_pair',
+           'evaluate_one', 'pair_columns', 'result_row', 'results_rows', 'pct', 'results_markdown', 'recall_markdown',
+           'write_results', 'read_results', 'sequence_row', 'write_sequence_results', 'comparison_markdown',
+           'paper_claims', 'claim_comparisons', 'claim_intervals', 'claim_verdict', 'claims_markdown',
+           'check_experiment', 'experiment_data', 'Experiment', 'evaluate_models', 'pair_rows', 'model_hits',
+           'write_rows_csv', 'write_pair_results', 'seed_summary', 'seeds_markdown', 'train_more_seeds',
+           'write_experiment_results', 'write_seed_results', 'publish_results', 'reproduce', 'run_experiment',
+           'rupr_reproduce', 'main']
 
 # %% ../nbs/20_reproduce.ipynb #9fe10dde
 @dataclass
 class Split:
-    "Which forays train, which is the map, which the query."
+    "Which forays train, which are scored (every ordered pair of `test`) and the named map/query pair of the figures."
     train: list   # training foray names (folders under the data folder)
-    map: str      # the map (database) foray
-    query: str    # the query foray
+    map: str      # the map (database) foray of the named pair
+    query: str    # its query foray
+    test: list|None = None # the evaluation forays, map and query among them (None: only the named pair is scored)
+
+    @property
+    def pairs(self) -> list: # [(map, query)], the named pair first
+        "The ordered (map, query) pairs scored: every ordered pair of `test`, or the named pair alone."
+        if not self.test: return [(self.map, self.query)]
+        named = (self.map, self.query)
+        return [named] + [(m, q) for m in self.test for q in self.test if m != q and (m, q) != named]
 
 # %% ../nbs/20_reproduce.ipynb #cc059848
 def check_split(d, path:Path) -> Split:
     "The split a split file's JSON `d` describes, or a `RadarError` naming `path`."
-    if not isinstance(d, dict) or set(d) != {'train', 'map', 'query'}:
-        raise RadarError(f"{path}: a split has exactly the keys 'train', 'map' and 'query'")
+    if not isinstance(d, dict) or not {'train', 'map', 'query'} <= set(d) <= {'train', 'map', 'query', 'test'}:
+        raise RadarError(f"{path}: a split has the keys 'train', 'map' and 'query' (and, optionally, 'test')")
     if not isinstance(d['train'], list) or not d['train'] or not all(isinstance(t, str) for t in d['train']):
         raise RadarError(f"{path}: 'train' must be a non-empty list of foray names")
     if not all(isinstance(d[k], str) and d[k] for k in ('map', 'query')):
         raise RadarError(f"{path}: 'map' and 'query' must be foray names")
-    d = dict(train=[os.path.normpath(t) for t in d['train']], map=os.path.normpath(d['map']),
-             query=os.path.normpath(d['query']))     # './query' is 'query'
-    leak = {d['map'], d['query']} & set(d['train'])
+    test = d.get('test')
+    if test is not None and not (isinstance(test, list) and len(test) >= 2 and all(isinstance(t, str) and t for t in test)):
+        raise RadarError(f"{path}: 'test' must be a list of two or more foray names")
+    norm = lambda ns: [os.path.normpath(n) for n in ns]              # './query' is 'query'
+    mp, q, test = os.path.normpath(d['map']), os.path.normpath(d['query']), None if test is None else norm(test)
+    if test is not None and (len(set(test)) < len(test) or not {mp, q} <= set(test)):
+        raise RadarError(f"{path}: 'test' names each foray once, the map and the query among them")
+    leak = ({mp, q} | set(test or [])) & set(norm(d['train']))
     if leak: raise RadarError(f"{path}: {', '.join(sorted(leak))} both trains and tests")
-    return Split(list(d['train']), d['map'], d['query'])
+    return Split(norm(d['train']), mp, q, test)
 
 # %% ../nbs/20_reproduce.ipynb #ce493659
 def read_split(path:str|Path, # a split file (JSON: train, map, query)
@@ -69,7 +85,7 @@ def read_split(path:str|Path, # a split file (JSON: train, map, query)
     try: s = check_split(json.loads(path.read_text()), path)
     except json.JSONDecodeError as e: raise RadarError(f"{path}: not valid JSON ({e})") from None
     if data is not None:
-        gone = [n for n in [*s.train, s.map, s.query] if not (Path(data)/n/'radar.timestamps').is_file()]
+        gone = [n for n in dict.fromkeys([*s.train, s.map, s.query, *(s.test or [])]) if not (Path(data)/n/'radar.timestamps').is_file()]
         if gone: raise RadarError(f"{path}: foray(s) {', '.join(gone)} not found under {data}")
     return s
 
@@ -77,7 +93,7 @@ def read_split(path:str|Path, # a split file (JSON: train, map, query)
 MANIFEST = '.rupr_reproduce.json'   # what rupr_reproduce wrote into its --out
 OUTPUTS = ('cache', 'runs', 'embeddings', 'eval', 'results.csv', 'results.md', 'experiment.json', 'ball-search.csv',
            'ball-search.png', 'ball-search.pdf', 'db-cand.csv', 'db-cand.png', 'db-cand.pdf', 'sequence.csv',
-           'sequence.md')  # and 'world' (or 'world-seed<S>'), when it generates one
+           'sequence.md', 'pairs.csv', 'pairs.md', 'claims.md')  # and 'world' (or 'world-seed<S>'), when it generates one
 
 # %% ../nbs/20_reproduce.ipynb #cf3233f6
 def read_manifest(out:Path) -> dict|None: # {'written': names, 'runs': {variant: key}, 'foreign': names}
@@ -130,20 +146,22 @@ def world_folder(out:Path, # the experiment folder
 # %% ../nbs/20_reproduce.ipynb #2e12a6f6
 def default_settings(forays:int, km:float, seed:int, # the world's shape and seed
                      train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
+                     tests:int|None=None,             # evaluation forays (None: `simulate.default_tests`)
                      **sensor,                        # `SensorConfig` overrides
                     ) -> dict:                        # the entries of `world.json` that must match
     "`simulate.world_settings` of the default world of these settings (`simulate.default_configs`)."
-    return world_settings(seed, forays, train_length, *default_configs(km, **sensor))
+    tests = default_tests(forays) if tests is None else tests
+    return world_settings(seed, forays, train_length, *default_configs(km, **sensor), tests)
 
 # %% ../nbs/20_reproduce.ipynb #5b7d1122
 def world_is_there(folder:Path, forays:int, km:float, seed:int, # the world's shape and seed
-                   train_length:float=TRAIN_LENGTH, **sensor) -> bool: # as `default_settings`
+                   train_length:float=TRAIN_LENGTH, tests:int|None=None, **sensor) -> bool: # as `default_settings`
     "Whether `folder` holds the complete world of these settings (a message when a different one is there)."
     try:
         read_split(folder/'split.json', folder)
         meta = json.loads((folder/'world.json').read_text())
     except (RadarError, OSError, json.JSONDecodeError): return False
-    want = default_settings(forays, km, seed, train_length, **sensor)
+    want = default_settings(forays, km, seed, train_length, tests, **sensor)
     differ = [k for k, v in want.items() if meta.get(k) != v]
     if not differ: return True
     print(f"{folder}: a different world is there (different {', '.join(differ)}); generating anew")
@@ -161,17 +179,18 @@ def world_leftovers(folder:Path,  # where the world would be generated
 
 # %% ../nbs/20_reproduce.ipynb #38429581
 def default_world(folder:str|Path,     # where the world lives (created)
-                  forays:int=DEFAULT_FORAYS, # total forays: forays-2 training, map and query
+                  forays:int=DEFAULT_FORAYS, # total forays: forays-tests training, map, query, test-02, ...
                   km:float=DEFAULT_KM, # route length (km)
                   seed:int=0,          # the world's seed
                   progress:bool=True,  # progress bar
                   owned:bool=False,    # rupr_reproduce wrote the world there (it may replace it)
                   train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
+                  tests:int|None=None, # evaluation forays (None: `simulate.default_tests(forays)`)
                   **sensor,            # `SensorConfig` overrides (e.g. bins=...) for small test worlds
                  ) -> Path:            # the world's folder, with its split.json
     "The default synthetic world in `folder`: reused when complete, else generated (never over others' files)."
     folder = Path(folder)
-    if world_is_there(folder, forays, km, seed, train_length, **sensor): return folder
+    if world_is_there(folder, forays, km, seed, train_length, tests, **sensor): return folder
     left = world_leftovers(folder, owned)
     if left: raise RadarError(f"{folder}: holds files that are not a world rupr_reproduce wrote ({', '.join(left[:5])}"
                               f"{', ...' if len(left) > 5 else ''}); move them away or choose another --out")
@@ -179,7 +198,7 @@ def default_world(folder:str|Path,     # where the world lives (created)
                        flush=True)
     wc, sc, dc = default_configs(km, **sensor)
     simulate_world(folder, forays=forays, seed=seed, world_cfg=wc, sensor=sc, drive_cfg=dc, force=folder.exists(),
-                   progress=progress, train_length=train_length)
+                   progress=progress, train_length=train_length, tests=tests)
     return folder
 
 # %% ../nbs/20_reproduce.ipynb #24cc234a
@@ -229,30 +248,54 @@ def train_variants(train_forays:list,  # training foray folders
     return runs
 
 # %% ../nbs/20_reproduce.ipynb #fe361be4
-from .evaluate import score_pair, flags_protocol
-from .protocols import PROTOCOLS
+from .evaluate import score_pair, flags_protocol, pair_row, table_markdown
+from .protocols import PROTOCOLS, embedding_hits
+from .conditions import foray_conditions
+from .uncertainty import Bootstrap, bootstrap_pairs, bootstrap_recall
 
 # %% ../nbs/20_reproduce.ipynb #7fe6538f
+def pair_folder(out:Path, name:str, # the experiment folder; the model or baseline
+                pair:tuple, named:tuple, # (map, query) scored; the named pair (its figures)
+               ) -> Path:
+    "Where a model's scores of `pair` go: `out/eval/<name>` for the named pair, else `.../pairs/<query>_against_<map>`."
+    return out/'eval'/name if tuple(pair) == tuple(named) else out/'eval'/name/'pairs'/f'{pair[1]}_against_{pair[0]}'
+
+# %% ../nbs/20_reproduce.ipynb #80b8bedd
+def score_model_pair(q, db, qf:Foray, mf:Foray, # the query's and the map's embeddings; their forays
+                     protocol:Protocol, folder:Path, metric=None, # how scored; where to; a non-Euclidean distance
+                     name:str='', figures:bool=False, # what is evaluated; draw its figures
+                    ) -> dict: # map, query, res (metrics), hits and conds (per query), scored (qs, dbs, protocol)
+    "One pair scored for one model: its metrics with Recall@1 by direction, and each query's hit and labels."
+    if protocol.exclude_s is None and loop_closure_exclusion(mf, qf):   # the map as query
+        protocol = protocol.but(exclude_s=loop_closure_exclusion(mf, qf))
+    res, qs, dbs, p = score_pair(q, db, protocol, folder, metric, name, figures=figures)
+    res['recall_at_1_by_direction'] = recall_by_direction(qs, dbs, qf, mf, p, metric)
+    return dict(map=mf.name, query=qf.name, res=res, hits=embedding_hits(qs, dbs, p, metric),
+                conds=foray_conditions(qs, dbs, qf, mf), scored=(qs, dbs, p))
+
+# %% ../nbs/20_reproduce.ipynb #197c825c
 @delegates(foray_embeddings, but=['folder', 'map_foray', 'batch_size', 'device'])
-def evaluate_one(name:str, map_foray:Foray, query_foray:Foray, out:Path, # what; the pair; the experiment folder
+def evaluate_one(name:str, forays:dict, pairs:list, out:Path, # what; {name: Foray}; [(map, query)], named first
                  protocol:Protocol=PAPER_PROTOCOL, # which pairs count and how
                  fresh:bool=False,                 # a model trained now: its saved embeddings are stale
-                 figures:bool=False, seq:int|None=None, # draw figures; also sequences of `seq` scans
+                 figures:bool=False, seq:int|None=None, # draw the named pair's figures; also its sequences
                  **kwargs) -> dict:                # `foray_embeddings` arguments (checkpoint or baseline, ...)
-    "Embed map and query with one model or baseline (reusing saved embeddings unless `fresh`) and score them."
+    "Embed each foray once (reusing saved embeddings unless `fresh`), score every pair: the named pair's metrics."
     emb_dir = out/'embeddings'/name
     if fresh: remove_ours(emb_dir, lambda rel: rel.suffix == '.npz')  # a model trained now: its old embeddings go
-    db = foray_embeddings(map_foray, map_foray=map_foray, folder=emb_dir, **kwargs)
-    q = foray_embeddings(query_foray, map_foray=map_foray, folder=emb_dir, **kwargs)
-    metric = baseline_metric(kwargs['baseline']) if kwargs.get('baseline') else None
-    if protocol.exclude_s is None and loop_closure_exclusion(map_foray, query_foray):   # the map as query
-        protocol = protocol.but(exclude_s=loop_closure_exclusion(map_foray, query_foray))
-    res, q, db, p = score_pair(q, db, protocol, out/'eval'/name, metric, name, figures=figures)
-    res['recall_at_1_by_direction'] = recall_by_direction(q, db, query_foray, map_foray, p, metric)
+    base = kwargs.get('baseline')
+    metric, named = baseline_metric(base) if base else None, forays[pairs[0][0]]   # VLAD: the named map's codebook
+    embs = {f: foray_embeddings(forays[f], map_foray=named, folder=emb_dir, **kwargs)
+            for f in dict.fromkeys(f for p in pairs for f in p)}
+    scored = [score_model_pair(embs[q], embs[m], forays[q], forays[m], protocol,
+                               pair_folder(out, name, (m, q), pairs[0]), metric, name, figures and k == 0)
+              for k, (m, q) in enumerate(pairs)]
+    res, (qs, dbs, p) = scored[0]['res'], scored[0].pop('scored')
+    for s in scored[1:]: s.pop('scored')
     if seq:
-        res = add_sequence_results(res, q, db, query_foray, map_foray, seq, p, metric)
-        write_sequence_files(out/'eval'/name, res, q, db, p, metric, figures)
-    return res
+        res = add_sequence_results(res, qs, dbs, forays[pairs[0][1]], named, seq, p, metric)
+        write_sequence_files(pair_folder(out, name, pairs[0], pairs[0]), res, qs, dbs, p, metric, figures)
+    return dict(res, over_pairs=scored)
 
 # %% ../nbs/20_reproduce.ipynb #984cb320
 COLUMNS = (('Recall@1', 'recall_at_n', 1), ('Recall@2', 'recall_at_n', 2), ('Recall@3', 'recall_at_n', 3),
@@ -260,15 +303,40 @@ COLUMNS = (('Recall@1', 'recall_at_n', 1), ('Recall@2', 'recall_at_n', 2), ('Rec
            ('Recall@P99', 'recall_at_precision', 0.99), ('F1', 'f_scores', 'F1'), ('F2', 'f_scores', 'F2'),
            ('F0.5', 'f_scores', 'F0.5'))
 DIRECTIONS = ('Recall@1 same direction', 'Recall@1 reversed')   # the columns of `recall_by_direction`
+LANES = ('Recall@1 same lane', 'Recall@1 other lane')   # by the query's lateral offset (`conditions.lane_labels`)
+SPREAD = ('Recall@1 lo', 'Recall@1 hi', 'Recall@1 min', 'Recall@1 max')   # its 95 % interval; its lowest, highest pair
 
 # %% ../nbs/20_reproduce.ipynb #f0ddb167
-def result_row(name:str, res:dict) -> dict:
-    "One model's row: the `COLUMNS` (undefined: NaN), Recall@1 by direction and the query counts."
-    row = dict(model=name, kind='variant' if name in VARIANTS else 'baseline')
-    row.update({c: float('nan') if res[kind][key] is None else float(res[kind][key]) for c, kind, key in COLUMNS})
+def pair_columns(res:dict,          # one pair's metrics (with 'recall_at_1_by_direction')
+                 hits=None, conds=None, # its queries' hits and labels (None: no lanes)
+                ) -> dict:
+    "One pair's figures: the `COLUMNS` (undefined: NaN), Recall@1 by direction and by lane."
+    nan = float('nan')
+    row = {c: nan if res[kind][key] is None else float(res[kind][key]) for c, kind, key in COLUMNS}
     d = res.get('recall_at_1_by_direction', {})
-    row.update(zip(DIRECTIONS, (d.get('same', float('nan')), d.get('reversed', float('nan')))))
-    row.update(n_queries=res['n_queries'], n_localisable=res['n_localisable'])
+    row.update(zip(DIRECTIONS, (d.get('same', nan), d.get('reversed', nan))))
+    lane = lambda lab: float(np.nanmean(hits[m])) if (m := conds['lane'] == lab).any() and \
+        (~np.isnan(hits[m])).any() else nan
+    row.update(zip(LANES, [lane('same lane'), lane('other lane')] if conds is not None else [nan, nan]))
+    return row
+
+# %% ../nbs/20_reproduce.ipynb #b2774942
+def result_row(name:str, res:dict, # the model; from `evaluate_one` (its 'over_pairs'), or one pair's metrics
+               boot:Bootstrap=Bootstrap()) -> dict:
+    "One model's row: the median over its pairs of `pair_columns`, Recall@1's interval and range, the query counts."
+    pairs = res.get('over_pairs') or [dict(res=res, hits=None, conds=None)]
+    vals = [pair_columns(p['res'], p['hits'], p['conds']) for p in pairs]
+    row = dict(model=name, kind='variant' if name in VARIANTS else 'baseline')
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore')                 # a column undefined on every pair stays NaN
+        row.update({c: float(np.nanmedian([v[c] for v in vals])) for c in vals[0]})
+    hits = [p['hits'] for p in pairs if p['hits'] is not None and (~np.isnan(p['hits'])).any()]
+    iv = None if not hits else bootstrap_pairs(hits, boot) if len(hits) > 1 else bootstrap_recall(hits[0], boot)
+    r1 = [v['Recall@1'] for v in vals]
+    nan = float('nan')
+    row.update(zip(SPREAD, (iv.lo if iv else nan, iv.hi if iv else nan, min(r1), max(r1))))
+    row.update(pairs=len(pairs), n_queries=sum(p['res']['n_queries'] for p in pairs),
+               n_localisable=sum(p['res']['n_localisable'] for p in pairs))
     return row
 
 # %% ../nbs/20_reproduce.ipynb #aaa8f284
@@ -284,17 +352,38 @@ def pct(v:float) -> str: return 'undefined' if not math.isfinite(v) else f"{100 
 def results_markdown(rows:list, title:str='', # `results_rows`; a heading
                      protocol:Protocol=PAPER_PROTOCOL) -> str: # what they were scored under (for the note)
     "The results table in Markdown, percentages as the paper prints them (F-scores as fractions)."
-    extra = [c for c in DIRECTIONS if c in rows[0]]
-    head = '| model | ' + ' | '.join([c for c, *_ in COLUMNS] + extra) + ' |'
-    lines = [head, '|' + '---|' * (len(COLUMNS) + len(extra) + 1)]
+    extra = [c for c in (*DIRECTIONS, *LANES) if c in rows[0]]
+    spread = SPREAD[0] in rows[0]
+    head = '| model | ' + ' | '.join([c for c, *_ in COLUMNS] + extra) + (' | Recall@1 95 % interval | '
+                                                                         'Recall@1 lowest to highest pair' if spread else '')
+    lines = [head + ' |', '|' + '---|' * (len(COLUMNS) + len(extra) + 1 + 2 * spread)]
     fmt = lambda v, kind: (f"{v:.2f}" if math.isfinite(v) else 'undefined') if kind == 'f_scores' else pct(v)
     for r in rows:
         cells = [fmt(r[c], kind) for c, kind, _ in COLUMNS] + [pct(r[c]) for c in extra]
+        cells += [f"{pct(r[a])} to {pct(r[b])}" for a, b in (SPREAD[:2], SPREAD[2:])] if spread else []
         lines.append(f"| {r['model']} | " + ' | '.join(cells) + ' |')
+    n = int(rows[0].get('pairs', 1))
     note = (f"\nRecall@N and Recall@P in %, F-scores as fractions; Recall@N at {protocol.radius:g} m, the ball search "
             f"at {protocol.pos_radius:g} m (true) / {protocol.neg_radius:g} m (false); Recall@1 also for the queries "
-            "driven in the map's direction and for those reversed.\n")
+            "driven in the map's direction and for those reversed, and for those in the map's lane and in another.\n")
+    if n > 1: note += (f"\nEvery figure is the median over {n} ordered map/query pairs; the interval resamples the pairs "
+                       "and the queries within each (paired bootstrap, `uncertainty.bootstrap_pairs`).\n")
+    elif spread: note += "\nOne map/query pair; the interval resamples its queries (`uncertainty.bootstrap_recall`).\n"
     return (f"## {title}\n\n" if title else '') + '\n'.join(lines) + '\n' + note
+
+# %% ../nbs/20_reproduce.ipynb #d11e6b52
+def recall_markdown(rows:list) -> str: # `results_rows` or `read_results` (with the `SPREAD` columns)
+    "Recall@1 of every model with its 95 % interval and its range over the pairs, by direction and by lane (percent)."
+    lines = ['| model | Recall@1 | 95 % interval | lowest to highest pair | same direction | reversed | same lane | '
+             'other lane |', '|' + '---|' * 8]
+    for r in rows:
+        lines.append(f"| {r['model']} | {pct(r['Recall@1'])} | {pct(r['Recall@1 lo'])} to {pct(r['Recall@1 hi'])} | "
+                     f"{pct(r['Recall@1 min'])} to {pct(r['Recall@1 max'])} | "
+                     + ' | '.join(pct(r[c]) for c in (*DIRECTIONS, *LANES)) + ' |')
+    n = int(rows[0].get('pairs', 1))
+    what = (f"the median over {n} ordered map/query pairs; the interval resamples the pairs and their queries" if n > 1
+            else "one map/query pair; the interval resamples its queries")
+    return '\n'.join(lines) + f"\n\nRecall@1 in %: {what} (95 %, bootstrap).\n"
 
 # %% ../nbs/20_reproduce.ipynb #4448f21b
 def write_results(out:Path, rows:list, title:str='', # the folder; `results_rows`; a heading
@@ -480,21 +569,59 @@ class Experiment:
         return make_config([], profile=self.profile, **self.overrides).geometry
 
 # %% ../nbs/20_reproduce.ipynb #51c32efb
-def evaluate_models(runs:dict,                               # from `train_variants`
-                    map_foray:Foray, query_foray:Foray, out:Path, # the pair; the experiment folder
-                    ex:Experiment,                           # what is evaluated and how (`cache_dir` in its overrides)
-                   ) -> dict:
-    "{name: results} of the trained variants (`runs` from `train_variants`) and of the baselines."
+def evaluate_models(runs:dict,                     # from `train_variants`
+                    forays:dict, pairs:list, out:Path, # {name: Foray}; [(map, query)], the named first; the folder
+                    ex:Experiment,                 # what is evaluated and how (`cache_dir` in its overrides)
+                   ) -> dict:                      # {name: `evaluate_one`'s results}
+    "The trained variants (`runs` from `train_variants`) and the baselines, each scored on every pair."
     results, kw = {}, dict(progress=ex.progress, cache_dir=ex.overrides['cache_dir'])
     for v, (run, fresh) in runs.items():
-        if ex.progress: print(f"== evaluating {v}", flush=True)
-        results[v] = evaluate_one(v, map_foray, query_foray, out, ex.protocol, fresh, v == 'vTR2', ex.seq,
-                                  checkpoint=run, **kw)
+        if ex.progress: print(f"== evaluating {v} on {len(pairs)} pairs", flush=True)
+        results[v] = evaluate_one(v, forays, pairs, out, ex.protocol, fresh, v == 'vTR2', ex.seq, checkpoint=run,
+                                  **kw)
     for b in ex.baselines:
-        if ex.progress: print(f"== evaluating baseline {b}", flush=True)
-        results[b] = evaluate_one(b, map_foray, query_foray, out, ex.protocol, seq=ex.seq, baseline=b,
+        if ex.progress: print(f"== evaluating baseline {b} on {len(pairs)} pairs", flush=True)
+        results[b] = evaluate_one(b, forays, pairs, out, ex.protocol, seq=ex.seq, baseline=b,
                                   geometry=ex.geometry, weights=ex.weights, **kw)
     return results
+
+# %% ../nbs/20_reproduce.ipynb #5339a863
+def pair_rows(results:dict, boot:Bootstrap=Bootstrap()) -> list: # from `evaluate_models`
+    "The per-pair table: one row per model and pair (`evaluate.pair_row`: counts, Recall@1 with its interval, by condition)."
+    return [{'model': name, **pair_row(p['map'], p['query'], p['res'], p['hits'], p['conds'], boot)}
+            for name, res in results.items() for p in res['over_pairs']]
+
+# %% ../nbs/20_reproduce.ipynb #d3af5736
+def model_hits(results:dict, # from `evaluate_models`
+               same:bool=False, # only the queries driven the map's way (the others NaN)
+              ) -> dict:     # {model: [(n_q,) hits of each pair]} (one pair: its hits)
+    "Each model's per-query hits at Recall@1, pair by pair, for the paired differences of the claims."
+    pick = lambda p: np.where(p['conds']['direction'] == 'same', p['hits'], np.nan) if same else p['hits']
+    hits = {n: [pick(p) for p in r['over_pairs']] for n, r in results.items()}
+    return {n: h if len(h) > 1 else h[0] for n, h in hits.items()}
+
+# %% ../nbs/20_reproduce.ipynb #716ddd14
+def write_rows_csv(path:Path, rows:list): # the file; dicts with the same keys
+    "`rows` as CSV, the first row's keys the header."
+    with open(path, 'w', newline='') as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+# %% ../nbs/20_reproduce.ipynb #06118288
+def write_pair_results(out:Path, results:dict, # the experiment folder; from `evaluate_models`
+                       baselines=(),           # which of them are baselines (their claims)
+                       boot:Bootstrap=Bootstrap()) -> list: # the files written
+    "pairs.csv and pairs.md (every model on every pair), claims.md (the paper's claims by paired intervals)."
+    rows = pair_rows(results, boot)
+    write_atomic(out/'pairs.csv', lambda tmp: write_rows_csv(tmp, rows))
+    write_atomic(out/'pairs.md', lambda tmp: tmp.write_text(table_markdown(rows)))
+    n = len(next(iter(results.values()))['over_pairs'])
+    over = 'pairs' if n > 1 else 'queries'
+    md = ''.join(claims_markdown(claim_intervals(model_hits(results, same), list(baselines), boot), what, over)
+                 for same, what in ((False, 'Recall@1'), (True, 'Recall@1 same direction')))
+    write_atomic(out/'claims.md', lambda tmp: tmp.write_text(md))
+    return [out/'pairs.csv', out/'pairs.md', out/'claims.md']
 
 # %% ../nbs/20_reproduce.ipynb #7ec8e118
 def seed_summary(rows_by_seed:dict, # {training seed: results rows (`results_rows`)}, the experiment's first
@@ -527,7 +654,7 @@ def seeds_markdown(rows:list) -> str: # from `seed_summary`
 def train_more_seeds(train_forays:list, out:Path, # training foray folders; the experiment folder
                      ex:Experiment,               # its settings (`cache_dir` in its overrides)
                      seeds,                       # which seeds besides the experiment's own
-                     map_foray:Foray, query_foray:Foray, # the pair
+                     forays:dict, pairs:list,     # {name: Foray}; the pairs scored, the named first
                     ) -> dict:                    # {seed: the variants' results rows}
     "The variants trained and scored again on each of `seeds`, each seed in `out/seeds/seed<S>`."
     rows, only = {}, replace(ex, baselines=[], seq=None)
@@ -535,8 +662,25 @@ def train_more_seeds(train_forays:list, out:Path, # training foray folders; the 
         sub = out/'seeds'/f'seed{s}'
         sub.mkdir(parents=True, exist_ok=True)
         runs = train_variants(train_forays, sub, ex.profile, ex.variants, ex.progress, **{**ex.overrides, 'seed': s})
-        rows[s] = results_rows(evaluate_models(runs, map_foray, query_foray, sub, only))
+        rows[s] = results_rows(evaluate_models(runs, forays, pairs, sub, only))
     return rows
+
+# %% ../nbs/20_reproduce.ipynb #eca52243
+def write_experiment_results(out:Path, results:dict, # the experiment folder; from `evaluate_models`
+                             ex:Experiment, data:Path, s:Split, # its settings, data folder and split
+                            ) -> tuple:      # (the results rows, world.json's settings or None)
+    "results.csv/md (the median over pairs), pairs.csv/md, claims.md, the sequences, the named pair's bar charts."
+    rows = results_rows(results)
+    meta = json.loads((data/'world.json').read_text()) if (data/'world.json').is_file() else None
+    where = f"synthetic world, seed {meta.get('seed')}" if meta else data.name
+    what = (f"{s.query} against {s.map}" if len(s.pairs) == 1 else
+            f"every ordered pair of {', '.join(s.test)} ({len(s.pairs)} pairs)")
+    write_results(out, rows, f"{what} ({where}, {ex.profile} profile)", ex.protocol)
+    write_pair_results(out, results, ex.baselines)
+    if ex.seq: write_sequence_results(out, results)
+    table = {v: results[v] for v in ex.variants}
+    if table: write_bar_charts(table, out)
+    return rows, meta
 
 # %% ../nbs/20_reproduce.ipynb #9f1a088d
 def write_seed_results(out:Path, rows:list) -> list: # the experiment folder; `seed_summary`
@@ -547,6 +691,33 @@ def write_seed_results(out:Path, rows:list) -> list: # the experiment folder; `s
         w.writerows(rows)
     (out/'seeds.md').write_text(seeds_markdown(rows))
     return [out/'seeds.csv', out/'seeds.md']
+
+# %% ../nbs/20_reproduce.ipynb #72c8faf6
+PUBLISHED = ('*.csv', '*.md', '*.png', '*.pdf', 'experiment.json', 'eval/**/metrics.*', 'eval/**/*.png',
+             'eval/**/*.pdf', 'seeds/*/*.csv', 'seeds/*/*.md', 'seeds/*/eval/**/metrics.*')   # what `publish_results` copies
+PUBLISH_MARK = '.rupr_published'   # marks a folder it wrote (only such a folder is replaced)
+
+# %% ../nbs/20_reproduce.ipynb #bb0d112a
+def publish_results(out:str|Path,  # a finished experiment folder (its experiment.json written)
+                    dest:str|Path, # where its tables and figures go (replaced whole when it was published before)
+                   ) -> list:      # the files copied, relative to `dest`
+    "Copy a finished experiment's tables and figures (`PUBLISHED`) to `dest`, atomically as a folder."
+    out, dest = Path(out), Path(dest)
+    if not (out/'experiment.json').is_file(): raise RadarError(f"{out}: not a finished experiment (no experiment.json)")
+    if dest.exists() and not (dest/PUBLISH_MARK).is_file():
+        raise RadarError(f"{dest}: exists and is not a published experiment (no {PUBLISH_MARK}); choose another folder")
+    files = sorted({p.relative_to(out) for pat in PUBLISHED for p in out.glob(pat) if p.is_file()})
+    tmp = dest.with_name(f'.{dest.name}.partial')
+    shutil.rmtree(tmp, ignore_errors=True)
+    for rel in files:
+        (tmp/rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(out/rel, tmp/rel)
+    old = dest.with_name(f'.{dest.name}.old')
+    if dest.exists(): os.replace(dest, old)
+    (tmp/PUBLISH_MARK).write_text(f'{out}\n')                    # what it was published from
+    os.replace(tmp, dest)
+    shutil.rmtree(old, ignore_errors=True)
+    return files
 
 # %% ../nbs/20_reproduce.ipynb #c9d1c7a6
 def reproduce(data:str|Path|None=None,   # a folder of forays (None: the default synthetic world)
@@ -564,14 +735,14 @@ def reproduce(data:str|Path|None=None,   # a folder of forays (None: the default
               train_seeds:int=1,         # train each variant this many times (seeds seed, seed + 1, ...): seeds.csv
               **overrides,               # training settings (epochs=..., steps=..., any `TrainConfig` field)
              ) -> list:                  # the results rows
-    "Train the variants, evaluate them and the baselines on the map/query pair, and write the paper's outputs."
+    "Train the variants, evaluate them and the baselines on every map/query pair, and write the paper's outputs."
     t0 = time.time()
     baselines = check_experiment(profile, variants, baselines, weights, **overrides)
     out = Path(out)
     m = check_experiment_out(out, force)
     if data is not None:                  # the data checked before anything is created
         s = read_split(Path(split) if split else Path(data)/'split.json', data)
-        check_positions(Foray(Path(data)/s.map), Foray(Path(data)/s.query))
+        for mp, q in s.pairs: check_positions(Foray(Path(data)/mp), Foray(Path(data)/q))
     ex = Experiment(data, split, profile, variants, baselines, weights, world, progress, seq, protocol, overrides,
                     train_seeds)
     with locked(make_out(out), 'rupr_reproduce'):
@@ -585,33 +756,28 @@ def run_experiment(out:Path, m:dict, # the checked, locked experiment folder; it
                   ) -> list:         # the results rows
     "`reproduce` in its checked, locked experiment folder `out` with manifest `m`."
     data, s = experiment_data(ex.data, ex.split, out, ex.world, ex.progress, m)
-    map_foray, query_foray = Foray(data/s.map), Foray(data/s.query)
-    check_positions(map_foray, query_foray)
-    overrides = dict(ex.overrides)
-    overrides.setdefault('cache_dir', str(out/'cache'))
-    ex = replace(ex, overrides=overrides)
+    forays = {n: Foray(data/n) for n in dict.fromkeys(f for p in s.pairs for f in p)}
+    for mp, q in s.pairs: check_positions(forays[mp], forays[q])
+    ex = replace(ex, overrides={'cache_dir': str(out/'cache'), **ex.overrides})
+    phases = dict(world=time.time() - t0)
     runs = train_variants([data/n for n in s.train], out, ex.profile, ex.variants, ex.progress, manifest=m,
-                          **overrides)
-    results = evaluate_models(runs, map_foray, query_foray, out, ex)
-    rows = results_rows(results)
-    meta = json.loads((data/'world.json').read_text()) if (data/'world.json').is_file() else None
-    where = f"synthetic world, seed {meta.get('seed')}" if meta else data.name
-    write_results(out, rows, f"{query_foray.name} against {map_foray.name} ({where}, {ex.profile} profile)",
-                  ex.protocol)
-    if ex.seq: write_sequence_results(out, results)
-    table = {v: results[v] for v in ex.variants}
-    if table: write_bar_charts(table, out)
+                          **ex.overrides)
+    phases['train'] = time.time() - t0 - sum(phases.values())
+    results = evaluate_models(runs, forays, s.pairs, out, ex)
+    phases['evaluate'] = time.time() - t0 - sum(phases.values())
+    rows, meta = write_experiment_results(out, results, ex, data, s)
     if ex.train_seeds > 1:
         write_manifest(out, m, 'seeds', 'seeds.csv', 'seeds.md')
-        s0 = overrides.get('seed', 0)
-        more = train_more_seeds([data/n for n in s.train], out, ex, range(s0 + 1, s0 + ex.train_seeds), map_foray,
-                                query_foray)
+        s0 = ex.overrides.get('seed', 0)
+        more = train_more_seeds([data/n for n in s.train], out, ex, range(s0 + 1, s0 + ex.train_seeds), forays,
+                                s.pairs)
         write_seed_results(out, seed_summary({s0: rows, **more}))
+    phases['write'] = time.time() - t0 - sum(phases.values())
     experiment = dict(data=str(data), split=asdict(s), profile=ex.profile, variants=list(ex.variants),
                       baselines=ex.baselines, **({'world_seed': meta.get('seed')} if meta else {}),
-                      overrides=overrides, **({'seq': ex.seq} if ex.seq else {}),
+                      overrides=ex.overrides, **({'seq': ex.seq} if ex.seq else {}), pairs=len(s.pairs),
                       **({'train_seeds': ex.train_seeds} if ex.train_seeds > 1 else {}),
-                      seconds=round(time.time() - t0, 1))
+                      seconds=round(time.time() - t0, 1), phase_seconds={k: round(v, 1) for k, v in phases.items()})
     (out/'experiment.json').write_text(json.dumps(experiment, indent=1))
     return rows
 
@@ -627,22 +793,26 @@ def rupr_reproduce(data:str=None,    # folder of forays (default: the built-in w
                    epochs:int=None,           # override the profile's epochs
                    steps:int=None,            # cap the optimiser steps of each variant (smoke runs)
                    seed:int=0,                # training seed
-                   world_forays:int=DEFAULT_FORAYS, # forays of the synthetic world: forays-2 training, map and query
+                   world_forays:int=DEFAULT_FORAYS, # forays of the synthetic world: training and evaluation forays
                    world_km:float=DEFAULT_KM, # route length of the synthetic world (km)
                    world_seed:int=0,          # the synthetic world's seed: another town of the same kind (OUT/world-seed<S>)
+                   world_tests:int=None,      # evaluation forays of the synthetic world (default 4: 12 ordered pairs)
                    quiet:bool=False,          # no progress bars
                    protocol:Param(f"score under a published protocol: {', '.join(PROTOCOLS)} (default paper)",
                                   str)=None,
                    train_seeds:int=1,         # train each variant N times (seeds SEED, SEED+1, ...): seeds.csv, seeds.md
                    seq:int=None,              # also score sequences of SEQ scans: sequence.md, per direction
                    force:bool=False,          # write into a non-empty folder that is no experiment (deletes none of it)
+                   publish:str=None,          # when finished, copy its tables and figures (no world, runs, ...) here
                   ):
-    "Reproduce the paper: train vR, vT, vTR and vTR2, evaluate them and the baselines on the held-out map/query pair."
+    "Reproduce the paper: train vR, vT, vTR and vTR2, evaluate them and the baselines on every held-out map/query pair."
     over = {k: v for k, v in (('epochs', epochs), ('steps', steps)) if v is not None}
     with command_errors('rupr_reproduce'):
         reproduce(data, split, profile, out, tuple(variants), tuple(baselines), weights,
-                  world=dict(forays=world_forays, km=world_km, seed=world_seed), progress=not quiet, seed=seed,
+                  world=dict(forays=world_forays, km=world_km, seed=world_seed,
+                             **({'tests': world_tests} if world_tests else {})), progress=not quiet, seed=seed,
                   seq=seq, force=force, protocol=flags_protocol(protocol), train_seeds=train_seeds, **over)
+        if publish: print(f"published {len(publish_results(out, publish))} tables and figures to {publish}")
     out = Path(out)
     print('\n' + (out/'results.md').read_text())
     if seq: print((out/'sequence.md').read_text())

@@ -19,11 +19,11 @@ from .fmcw import SensorConfig, render_scan, sensor_effects, image_sensor
 from .drive import DriveConfig, Trajectory, Vehicles, foray_path, drive, foray_vehicles, along_route
 
 # %% auto #0
-__all__ = ['ORIGIN_NE', 'T0_US', 'DEFAULT_FORAYS', 'DEFAULT_KM', 'TRAIN_LENGTH', 'QUERY_SAME', 'FORAY_FILES', 'read_trajectory',
-           'write_ins', 'write_odometry', 'ForayPlan', 'plan_scans', 'foray_town', 'render_foray_scan', 'finish_foray',
-           'query_turn', 'plan_foray', 'plan_world', 'plan_poses', 'render_forays', 'is_simulated', 'world_settings',
-           'simulate_world', 'default_configs', 'simulate_along', 'preset_geometry', 'record_preset', 'fit_to_image',
-           'rupr_simulate', 'main']
+__all__ = ['ORIGIN_NE', 'T0_US', 'DEFAULT_FORAYS', 'DEFAULT_TESTS', 'DEFAULT_KM', 'TRAIN_LENGTH', 'QUERY_SAME', 'FORAY_FILES',
+           'read_trajectory', 'write_ins', 'write_odometry', 'ForayPlan', 'plan_scans', 'foray_town',
+           'render_foray_scan', 'finish_foray', 'default_tests', 'query_turn', 'is_turning', 'plan_foray', 'plan_world',
+           'plan_poses', 'render_forays', 'is_simulated', 'world_settings', 'simulate_world', 'default_configs',
+           'simulate_along', 'preset_geometry', 'record_preset', 'fit_to_image', 'rupr_simulate', 'main']
 
 # %% ../nbs/08_simulate.ipynb #0b6d1a69
 def _odometry_trajectory(path):
@@ -167,17 +167,25 @@ def finish_foray(out, plan, sensor, drive_cfg):
     return final
 
 # %% ../nbs/08_simulate.ipynb #f3168b0e
-DEFAULT_FORAYS = 12   # the default world: 10 training forays, the map and the query
+DEFAULT_FORAYS = 14   # the default world: 10 training forays and 4 evaluation forays ...
+DEFAULT_TESTS = 4     # ... the map, the query, test-02 and test-03, every ordered pair of them scored
 DEFAULT_KM = 0.6      # ... round a route of about this many km
 TRAIN_LENGTH = 0.5    # ... each training foray driving this fraction of it
 QUERY_SAME = 0.75     # ... and the query this fraction of its scans in the map's direction
 
+# %% ../nbs/08_simulate.ipynb #7ce5cb2f
+def default_tests(forays:int) -> int: # the world's forays in all
+    "The evaluation forays of a world of `forays`: `DEFAULT_TESTS`, fewer where that would leave no training foray."
+    return max(2, min(DEFAULT_TESTS, forays - 1))
+
 # %% ../nbs/08_simulate.ipynb #e0216eb1
-def _foray_kind(k, n_forays, drive_cfg, rng, train_length=1.):
-    "Name, lane, start, U-turn and length of the `k`-th of `n_forays` forays (the last two: `map` and `query`)."
-    if k == n_forays - 2: return 'map', min(drive_cfg.lane), 0., None, 1.
-    if k == n_forays - 1: return 'query', max(drive_cfg.lane), 0., None, 1.      # its U-turn: `query_turn`
+def _foray_kind(k, n_forays, drive_cfg, rng, train_length=1., tests=2):
+    "Name, lane, start, U-turn and length of the `k`-th of `n_forays` forays (the last `tests`: `map`, `query`, ...)."
+    j = k - (n_forays - tests)                     # which evaluation foray (< 0: a training one)
+    if j == 0: return 'map', min(drive_cfg.lane), 0., None, 1.
+    if j == 1: return 'query', max(drive_cfg.lane), 0., None, 1.      # its U-turn: `query_turn`
     lane, start = float(rng.uniform(*drive_cfg.lane)), float(rng.random())
+    if j > 1: return f"test-{j:02d}", lane, start, None, 1.     # its own lane and start; odd ones turn (`query_turn`)
     turn = float(train_length * rng.uniform(0.3, 0.7)) if k % 2 else None
     return f"train-{k:02d}", lane, start, turn, float(train_length)
 
@@ -198,14 +206,20 @@ def query_turn(world:World,       # the town
     return best[1]
 
 # %% ../nbs/08_simulate.ipynb #4042375a
+def is_turning(name:str) -> bool: # an evaluation foray's name
+    "Whether an evaluation foray turns round so that about `QUERY_SAME` of it heads the map's way (`query_turn`)."
+    return name == 'query' or (name.startswith('test-') and int(name[5:]) % 2 == 1)
+
+# %% ../nbs/08_simulate.ipynb #77a98ada
 def plan_foray(world:World, k:int, n_forays:int, t0:int, # the town, which foray of how many, its start (us)
                sensor:SensorConfig, drive_cfg:DriveConfig, seed:int,
                train_length:float=TRAIN_LENGTH, # the fraction of the route a training foray drives
+               tests:int=2,                     # the last `tests` forays are the evaluation's (map, query, ...)
               ) -> ForayPlan:
     "The plan of the `k`-th foray of the world of `seed`: its path, drive, vehicles and scan times."
     rng = np.random.default_rng([seed, 1, k])
-    name, lane, start, rev, length = _foray_kind(k, n_forays, drive_cfg, rng, train_length)
-    if name == 'query': rev = query_turn(world, lane, start, drive_cfg, [seed, 1, k], sensor.rate)
+    name, lane, start, rev, length = _foray_kind(k, n_forays, drive_cfg, rng, train_length, tests)
+    if is_turning(name): rev = query_turn(world, lane, start, drive_cfg, [seed, 1, k], sensor.rate)
     traj = drive(*foray_path(world.route, lane, start, rev, length), drive_cfg, rng)
     veh = foray_vehicles(world, rng, drive_cfg.p_parked, drive_cfg.traffic_per_km)
     scans = plan_scans(traj, t0, sensor, rng)
@@ -217,18 +231,21 @@ def plan_foray(world:World, k:int, n_forays:int, t0:int, # the town, which foray
 
 # %% ../nbs/08_simulate.ipynb #93b7f43b
 def plan_world(world:World,       # the town (with its route)
-               n_forays:int,      # total number of forays, >= 3 (train..., map, query)
+               n_forays:int,      # total number of forays, >= tests + 1 (train..., map, query, ...)
                sensor:SensorConfig, # the sensor (for the scan rate)
                drive_cfg:DriveConfig, # how to drive
                seed:int,          # the world's seed
                train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
+               tests:int=2,       # evaluation forays: `map`, `query`, `test-02`, ... (>= 2)
               ) -> list:
-    "Foray plans `train-00`, ..., `map`, `query` along the world's route."
+    "Foray plans `train-00`, ..., `map`, `query`, `test-02`, ... along the world's route."
     if n_forays < 3: raise RadarError(f"need at least 3 forays (training, map and query), got {n_forays}")
+    if not 2 <= tests < n_forays:
+        raise RadarError(f"need 2 or more evaluation forays and at least one training foray: {tests} of {n_forays}")
     if not 0 < train_length <= 1: raise RadarError(f"the training length must be in (0, 1], got {train_length}")
     plans, t0 = [], T0_US
     for k in range(n_forays):
-        plans.append(plan_foray(world, k, n_forays, t0, sensor, drive_cfg, seed, train_length))
+        plans.append(plan_foray(world, k, n_forays, t0, sensor, drive_cfg, seed, train_length, tests))
         t0 += int((plans[-1].traj.duration + 3600) * 1e6)        # forays an hour apart
     return plans
 
@@ -335,23 +352,26 @@ def _write_json(path:Path, obj):
 # %% ../nbs/08_simulate.ipynb #b2ca88fd
 def world_settings(seed:int, forays:int, train_length:float, # the world's seed and shape
                    world_cfg:WorldConfig, sensor:SensorConfig, drive_cfg:DriveConfig, # its town, sensor, driving
+                   tests:int=2,                                  # its evaluation forays
                   ) -> dict:  # as `world.json` records them, read back
     "The settings of a simulated world as its `world.json` records them (what decides whether a world can be reused)."
-    d = dict(seed=seed, forays=forays, train_length=train_length, world=asdict(world_cfg), sensor=asdict(sensor),
-             drive=asdict(drive_cfg))
+    d = dict(seed=seed, forays=forays, tests=tests, train_length=train_length, world=asdict(world_cfg),
+             sensor=asdict(sensor), drive=asdict(drive_cfg))
     return json.loads(json.dumps(d, default=_jsonable))
 
 # %% ../nbs/08_simulate.ipynb #b2ca8900
-def _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg, train_length):
-    "`world.json` (every parameter, the route's length), then `split.json` (which forays train, map, query)."
-    meta = dict(world_settings(seed, forays, train_length, world.cfg, sensor, drive_cfg),
+def _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg, train_length, tests=2):
+    "`world.json` (every parameter, the route's length), then `split.json` (which forays train, map, query, test)."
+    meta = dict(world_settings(seed, forays, train_length, world.cfg, sensor, drive_cfg, tests),
                 route_m=world.route.length, origin_northing_easting=ORIGIN_NE)
     _write_json(out / 'world.json', meta)
-    _write_json(out / 'split.json', dict(train=[p.name for p in plans[:-2]], map='map', query='query'))
+    split = dict(train=[p.name for p in plans[:-tests]], map='map', query='query')
+    if tests > 2: split['test'] = [p.name for p in plans[-tests:]]   # every ordered pair of them is scored
+    _write_json(out / 'split.json', split)
 
 # %% ../nbs/08_simulate.ipynb #ff64e703
 def simulate_world(out:str|Path,   # output folder: one sub-folder per foray
-                   forays:int=DEFAULT_FORAYS, # total forays: forays-2 training forays, `map` and `query`
+                   forays:int=DEFAULT_FORAYS, # total forays: forays-tests training forays, `map`, `query`, ...
                    seed:int=0,     # the world's seed
                    world_cfg:WorldConfig|None=None, # the town (default: `WorldConfig(km=DEFAULT_KM)`)
                    sensor:SensorConfig|None=None,  # the sensor (default: `SensorConfig()`)
@@ -360,16 +380,20 @@ def simulate_world(out:str|Path,   # output folder: one sub-folder per foray
                    workers:int=0,  # processes (0: every core)
                    progress:bool=True, # progress bar
                    train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
+                   tests:int|None=None, # evaluation forays: map, query, test-02, ... (None: `default_tests(forays)`)
                   ) -> list:       # the foray folders
     "Generate a world and write its forays, `split.json` and `world.json` into `out`."
     world_cfg, sensor, drive_cfg = _configs(world_cfg, sensor, drive_cfg)
     if forays < 3: raise RadarError(f"need at least 3 forays (training, map and query), got {forays}")
+    tests = default_tests(forays) if tests is None else tests
+    if not 2 <= tests < forays:
+        raise RadarError(f"need 2 or more evaluation forays and at least one training foray: {tests} of {forays}")
     if not 0 < train_length <= 1: raise RadarError(f"the training length must be in (0, 1], got {train_length}")
     out = _prepare_out(out, force)
     world = make_world(world_cfg, seed)
-    plans = plan_world(world, forays, sensor, drive_cfg, seed, train_length)
+    plans = plan_world(world, forays, sensor, drive_cfg, seed, train_length, tests)
     done = render_forays(out, world, plans, sensor, drive_cfg, workers, progress=progress)
-    _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg, train_length)   # last: it names finished forays
+    _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg, train_length, tests)   # last: names them
     return done
 
 # %% ../nbs/08_simulate.ipynb #1a0df5bd
@@ -468,13 +492,13 @@ def _flag_sensor(preset, bins, resolution, azimuths, # the sensor preset and the
 
 # %% ../nbs/08_simulate.ipynb #83430a1c
 def _run(out, preset, forays, trajectory, max_scans, # `rupr_simulate`'s flags
-         train_length=TRAIN_LENGTH,
+         train_length=TRAIN_LENGTH, tests=None,
          **how): # `simulate_world`'s and `simulate_along`'s: seed, sensor (`_flag_sensor`), world_cfg, force, ...
     "Check the flags and simulate; the foray folders written (with their sensor preset recorded)."
     if how.get('workers', 0) < 0: raise RadarError(f"--workers must be >= 0, got {how['workers']}")
     if max_scans is not None and max_scans < 1: raise RadarError(f"--max-scans must be >= 1, got {max_scans}")
     if trajectory: done = [simulate_along(trajectory, out, max_scans=max_scans, **how)[0]]
-    else: done = simulate_world(out, forays, train_length=train_length, **how)
+    else: done = simulate_world(out, forays, train_length=train_length, tests=tests, **how)
     if preset: record_preset(done, preset)
     return done
 
@@ -491,7 +515,7 @@ def _run_cleanly(out, *args, **kwargs):
 # %% ../nbs/08_simulate.ipynb #dbab9a1f
 @cli
 def rupr_simulate(out:str,           # output folder (must be empty unless --force)
-                  forays:int=DEFAULT_FORAYS, # total forays: forays-2 training forays, map and query (>= 3)
+                  forays:int=DEFAULT_FORAYS, # total forays: forays-tests training forays, map, query, test-02, ... (>= 3)
                   km:float=DEFAULT_KM, # length of the route (km), which the map drives once round
                   seed:int=0,        # the world's seed: another seed, another town of the same kind
                   force:bool=False,  # write into a non-empty output folder, replacing only what rupr_simulate wrote
@@ -511,13 +535,14 @@ def rupr_simulate(out:str,           # output folder (must be empty unless --for
                   furniture_change:float=0., # per foray, the fraction of poles, signs and bollards it finds gone
                   max_range:float=None, # render only the bins out to this range (m; default: all the sensor's)
                   bin_size:float=None, # metres per written range bin (default: the sensor's; the images' for speed)
+                  tests:int=None,    # evaluation forays (default 4, fewer where --forays leaves no training foray)
                  ):
     "Simulate radar forays through a synthetic town, in the Oxford Radar RobotCar layout."
     town = dict(leaf_loss=leaf_loss, facade_change=facade_change, furniture_change=furniture_change)
     with command_errors('rupr_simulate'):
         sc = _flag_sensor(sensor, bins, resolution, azimuths, off or [], dict(max_range=max_range, bin_size=bin_size))
         wc = WorldConfig(km=km, junctions=junctions, **town).check()
-        done = _run_cleanly(out, sensor, forays, trajectory, max_scans, train_length, seed=seed, force=force,
+        done = _run_cleanly(out, sensor, forays, trajectory, max_scans, train_length, tests, seed=seed, force=force,
                             workers=workers, progress=progress, sensor=sc, world_cfg=wc)
     print(f"wrote {len(done)} forays to {out}: {', '.join(p.name for p in done)}")
     return done

@@ -95,3 +95,36 @@ def test_help_names_the_world_flags():
     text = ' '.join(r.stdout.split())
     for flag in ('--world_seed', '--world_forays', '--world_km'): assert flag in text, flag
     assert 'another town of the same kind' in text
+
+def test_several_evaluation_forays(tmp_path):
+    "A world with three evaluation forays: every model scored on its six ordered pairs, the per-pair table, the claims."
+    world = tmp_path/'world'
+    tiny = [a if a != '3' else '4' for a in TINY_WORLD] + ['--tests', '3']
+    r = subprocess.run([sys.executable, '-m', 'radar_unsup_pr.simulate', str(world), *tiny], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert json.loads((world/'split.json').read_text())['test'] == ['map', 'query', 'test-02']
+    out = tmp_path/'exp'
+    r = run('--data', world, '--out', out, '--variants', 'vR', '--baselines', 'ring_key', '--steps', '2', '--epochs', '1',
+            '--quiet')
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert 'median over 6 ordered map/query pairs' in r.stdout, r.stdout
+    header, *rows = (out/'pairs.csv').read_text().splitlines()
+    assert header.startswith('model,map,query,') and len(rows) == 12         # two models, six pairs each
+    assert {tuple(x.split(',')[1:3]) for x in rows} == {(m, q) for m in ('map', 'query', 'test-02')
+                                                      for q in ('map', 'query', 'test-02') if m != q}
+    assert (out/'claims.md').is_file() and json.loads((out/'experiment.json').read_text())['pairs'] == 6
+
+def test_train_seeds_and_publish(world, tmp_path):
+    "--train-seeds 2 --publish DEST: the seeds' mean and spread, and only the tables and figures copied, once finished."
+    out, pub = tmp_path/'exp', tmp_path/'pub'
+    r = run('--data', world, '--out', out, '--variants', 'vR', '--baselines', 'ring_key', '--steps', '2', '--epochs', '1',
+            '--train-seeds', '2', '--publish', pub, '--quiet')
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert 'tables and figures to' in r.stdout
+    names = {str(p.relative_to(pub)) for p in pub.rglob('*') if p.is_file()}
+    assert {'results.csv', 'seeds.csv', 'seeds.md', 'claims.md', 'pairs.csv', 'experiment.json',
+            'eval/vR/metrics.json', 'seeds/seed1/results.csv'} <= names, names
+    assert not any(n.startswith(('runs/', 'world', 'cache/', 'embeddings/')) or n.endswith(('.npz', '.pt')) for n in names)
+    r = run('--data', world, '--out', tmp_path/'x', '--variants', 'vR', '--baselines', 'ring_key', '--steps', '2',
+            '--epochs', '1', '--publish', tmp_path/'exp', '--quiet')
+    assert r.returncode == 2 and 'not a published experiment' in r.stderr
