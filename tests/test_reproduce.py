@@ -123,7 +123,7 @@ def test_train_seeds_and_publish(world, tmp_path):
     assert 'tables and figures to' in r.stdout
     names = {str(p.relative_to(pub)) for p in pub.rglob('*') if p.is_file()}
     assert {'results.csv', 'seeds.csv', 'seeds.md', 'claims.md', 'pairs.csv', 'experiment.json',
-            'eval/vR/metrics.json', 'seeds/seed1/results.csv'} <= names, names
+            'eval/vR/metrics.json', 'seeds/seed1/eval/vR/metrics.json'} <= names, names
     assert not any(n.startswith(('runs/', 'world', 'cache/', 'embeddings/')) or n.endswith(('.npz', '.pt')) for n in names)
     r = run('--data', world, '--out', tmp_path/'x', '--variants', 'vR', '--baselines', 'ring_key', '--steps', '2',
             '--epochs', '1', '--publish', tmp_path/'exp', '--quiet')
