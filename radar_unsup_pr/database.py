@@ -10,7 +10,6 @@ import json
 import numpy as np
 import torch
 from fastcore.basics import patch
-from fastcore.meta import delegates
 from .core import RadarError
 from .radar import RadarScan
 from .cache import ImageGeometry
@@ -67,7 +66,6 @@ class PlaceDatabase:
     "Embedded places of a map foray, searchable by embedding or by scan."
     faiss_min = 20_000                        # from this many places, backend 'auto' searches with FAISS
 
-    @delegates(Embeddings, but=['index', 'key'])
     def __init__(self, emb:np.ndarray,        # (m, d) embeddings (normalised here)
                  timestamps:np.ndarray,       # (m,) int64 microseconds
                  xy:np.ndarray,               # (m, 2) metres
