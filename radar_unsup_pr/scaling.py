@@ -156,7 +156,9 @@ def invariance_markdown(rec:dict) -> str: # a result file of bench_invariance.py
         lines.append(f"| {k} | {st} | {interval_text(r['all'])} | {interval_text(r['same'])} | {interval_text(r['reversed'])}"
                      f" | {difference_text(m.get('difference_all'))} | {difference_text(m.get('difference_reversed'))} |")
     lines += ['', '| reversed queries by lateral offset | ' + ' | '.join(bins) + ' |', '|---|' + '---|' * len(bins)]
+    cell = lambda iv: '-' if not iv else interval_text(iv) + (f" (n = {iv['n']})" if 'n' in iv else '')  # few queries: say so
     for k, m in rec['models'].items():
-        lines.append(f"| {k} | " + ' | '.join(interval_text(m['by_offset']['reversed'][b]) or '-' for b in bins) + ' |')
+        lines.append(f"| {k} | " + ' | '.join(cell(m['by_offset']['reversed'][b]) for b in bins) + ' |')
     return '\n'.join(lines) + (f"\n\nRecall@1 in % with its 95 % interval (bootstrap over the {rec['query']} queries "
-                               f"against {rec['map']}); differences in points, paired bootstrap on the same queries.\n")
+                               f"against {rec['map']}) and, by lateral offset, the number of reversed queries in the bin; "
+                               f"differences in points, paired bootstrap on the same queries.\n")
