@@ -266,8 +266,7 @@ def score_model_pair(q, db, qf:Foray, mf:Foray, # the query's and the map's embe
                      name:str='', figures:bool=False, # what is evaluated; draw its figures
                     ) -> dict: # map, query, res (metrics), hits and conds (per query), scored (qs, dbs, protocol)
     "One pair scored for one model: its metrics with Recall@1 by direction, and each query's hit and labels."
-    if protocol.exclude_s is None and loop_closure_exclusion(mf, qf):   # the map as query
-        protocol = protocol.but(exclude_s=loop_closure_exclusion(mf, qf))
+    protocol = protocol.but(exclude_s=loop_closure_exclusion(mf, qf, protocol.exclude_s))   # the map as query
     res, qs, dbs, p = score_pair(q, db, protocol, folder, metric, name, figures=figures)
     res['recall_at_1_by_direction'] = recall_by_direction(qs, dbs, qf, mf, p, metric)
     return dict(map=mf.name, query=qf.name, res=res, hits=embedding_hits(qs, dbs, p, metric),
