@@ -15,7 +15,7 @@ from pathlib import Path
 from radar_unsup_pr.world import WorldConfig, make_world
 from radar_unsup_pr.fmcw import SensorConfig
 from radar_unsup_pr.drive import DriveConfig
-from radar_unsup_pr.simulate import plan_world, render_forays
+from radar_unsup_pr.simulate import WorldShape, plan_world, render_forays
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.baselines import foray_descriptors, baseline_metric
 from radar_unsup_pr.metrics import recall_at_n, PAPER_PROTOCOL
@@ -81,7 +81,7 @@ def sensitivity(settings:list, last:tuple) -> tuple:
 def render_map_query(out, wcfg, scfg, dcfg, seed):
     "Build the world of `seed` and render its map and query forays into `out`."
     world = make_world(wcfg, seed)
-    plans = plan_world(world, 3, scfg, dcfg, seed)[-2:]
+    plans = plan_world(world, WorldShape(3, seed), scfg, dcfg)[-2:]
     render_forays(out, world, plans, scfg, dcfg, workers=1, progress=False)
     return Foray(out / 'map'), Foray(out / 'query'), world.route.length
 

@@ -24,7 +24,7 @@ from radar_unsup_pr.metrics import PAPER_PROTOCOL
 from radar_unsup_pr.uncertainty import Bootstrap, bootstrap_pairs
 from radar_unsup_pr.baselines import baseline_metric
 from radar_unsup_pr.reproduce import read_split
-from radar_unsup_pr.simulate import default_configs, plan_world, render_forays, make_world, DEFAULT_KM, TRAIN_LENGTH
+from radar_unsup_pr.simulate import default_configs, WorldShape, plan_world, render_forays, make_world, DEFAULT_KM, TRAIN_LENGTH
 
 BASELINES = ('raw', 'vgg19_random', 'fft_radvlad', 'scan_context', 'radvlad', 'ring_key')
 
@@ -41,7 +41,8 @@ def extend_world(world, n_train, workers=1):
     meta = json.loads((world/'world.json').read_text())
     wc, sc, dc = default_configs(DEFAULT_KM)
     town = make_world(wc, meta['seed'])
-    plans = plan_world(town, n_train + 2, sc, dc, meta['seed'], meta.get('train_length', TRAIN_LENGTH))[:n_train]
+    shape = WorldShape(n_train + 2, meta['seed'], meta.get('train_length', TRAIN_LENGTH), 2)
+    plans = plan_world(town, shape, sc, dc)[:n_train]
     for p in plans[:3]:                              # the world's own forays are the same plans: checked
         t = world/p.name/'radar.timestamps'
         if t.is_file() and not np.array_equal(np.loadtxt(t, ndmin=2)[:, 0].astype(np.int64), p.scan_us):

@@ -10,14 +10,14 @@ from radar_unsup_pr.radar import save_scan, load_scan, RadarScan
 from radar_unsup_pr.world import WorldConfig, make_world
 from radar_unsup_pr.fmcw import SensorConfig, image_sensor
 from radar_unsup_pr.drive import DriveConfig
-from radar_unsup_pr.simulate import plan_world, render_foray_scan, simulate_world, DEFAULT_KM
+from radar_unsup_pr.simulate import WorldShape, plan_world, render_foray_scan, simulate_world, DEFAULT_KM
 from radar_unsup_pr.cache import ImageGeometry, cut_bins
 from radar_unsup_pr.realism import realism_table
 
 def scans_per_s(n=60, sensor=None, clock=time.perf_counter):
     "(with PNG writing, rendering only) scans per second of `clock` (wall time, or process time on a shared machine)."
     w = make_world(WorldConfig(), seed=0); s = sensor or SensorConfig()
-    plan = plan_world(w, 3, s, DriveConfig(), 0)[1]
+    plan = plan_world(w, WorldShape(3), s, DriveConfig())[1]
     render_foray_scan(w, plan, s, 0)              # the world's packed grids, made once
     with tempfile.TemporaryDirectory() as d:
         t = clock(); tr = 0.
@@ -43,7 +43,7 @@ def image_timing(n=30, world=None):
                         (f'{name}: {geo.bin_size:g} m bins', image_sensor(full, geo.max_range, geo.bin_size))]:
             if what == 'full' and rows: continue
             w = world or make_world(WorldConfig(), seed=0)
-            plan = plan_world(w, 3, s, DriveConfig(), 0)[1]
+            plan = plan_world(w, WorldShape(3), s, DriveConfig())[1]
             render_foray_scan(w, plan, s, 0)
             with tempfile.TemporaryDirectory() as d:
                 t, tr = time.process_time(), 0.
@@ -58,7 +58,7 @@ def image_timing(n=30, world=None):
 def map_scans(seed, sensor, n=20):
     "`n` scans spread over the map foray of the default world of `seed` (as the realism chapter takes them)."
     w = make_world(WorldConfig(km=DEFAULT_KM), seed)
-    plan = plan_world(w, 3, sensor, DriveConfig(), seed)[-2]
+    plan = plan_world(w, WorldShape(3, seed), sensor, DriveConfig())[-2]
     return [render_foray_scan(w, plan, sensor, i) for i in np.linspace(20, len(plan.scan_us) - 20, n).astype(int)]
 
 def down(scans, geo):
@@ -97,7 +97,7 @@ if __name__ == '__main__':
         print(f"{what:58s} {w_png:8.1f} {c_png:8.1f}")
         print(f"{'  rendering only':58s} {w_r:8.1f} {c_r:8.1f}")
     print(f"(CPU: per second of this process's CPU time, what one free core gives on a shared machine; load {os.getloadavg()[0]:.1f})")
-    for what, kw in [('small world (km=0.5, 3 forays)', dict(forays=3, world_cfg=WorldConfig(km=0.5)))] + \
+    for what, kw in [('small world (km=0.5, 3 forays)', dict(shape=WorldShape(3), world_cfg=WorldConfig(km=0.5)))] + \
                     ([('default world', {})] if a.world else []):
         with tempfile.TemporaryDirectory() as d:
             t = time.perf_counter(); done = simulate_world(Path(d) / 'world', progress=False, **kw)

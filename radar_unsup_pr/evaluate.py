@@ -5,6 +5,7 @@
 # %% ../nbs/19_evaluate.ipynb #588c7c2a
 from __future__ import annotations
 import json, math, os, re, sys, warnings
+from dataclasses import dataclass, replace
 from pathlib import Path
 import numpy as np
 from fastcore.meta import delegates
@@ -28,11 +29,12 @@ from .localise import (sequence_report, sequence_markdown, score_matrix, plot_se
 __all__ = ['EVAL_MANIFEST', 'EVAL_FILES', 'CONDITION_COLUMNS', 'REPORTS', 'percent', 'metric_rows', 'metrics_markdown',
            'metrics_title', 'write_figures', 'evaluate_embeddings', 'embeddings_file', 'foray_embeddings',
            'collect_results', 'is_evaluation', 'check_eval_out', 'make_out', 'check_positions', 'check_evaluation',
-           'loop_closure_exclusion', 'baseline_geometry', 'direction_masks', 'recall_by_direction',
-           'add_sequence_results', 'write_sequence_files', 'score_pair', 'score_forays', 'turned_embeddings',
-           'evaluation_markdown', 'representation_tag', 'evaluate_forays', 'base_row', 'pair_row', 'protocol_summary',
-           'condition_summary', 'table_markdown', 'summary_markdown', 'write_protocol_results', 'protocol_forays',
-           'evaluate_protocol', 'flags_protocol', 'flags_geometry', 'report_protocol', 'rupr_evaluate', 'main']
+           'loop_closure_exclusion', 'baseline_geometry', 'direction_masks', 'recall_by_direction', 'ForayPair',
+           'add_sequence_results', 'write_sequence_files', 'score_pair', 'score_foray_pair', 'score_forays',
+           'turned_embeddings', 'evaluation_markdown', 'representation_tag', 'Evaluation', 'evaluate_forays',
+           'base_row', 'pair_row', 'protocol_summary', 'condition_summary', 'table_markdown', 'summary_markdown',
+           'write_protocol_results', 'protocol_forays', 'evaluate_protocol', 'flags_protocol', 'flags_geometry',
+           'report_protocol', 'rupr_evaluate', 'main']
 
 # %% ../nbs/19_evaluate.ipynb #00a95099
 def percent(v) -> str:
@@ -260,16 +262,25 @@ def recall_by_direction(query, db, query_foray:Foray, map_foray:Foray, # the emb
         out[part], out[f'n_{part}'] = float(r[1]), int(r.n_queries)
     return out
 
+# %% ../nbs/19_evaluate.ipynb #1cb638f6
+@dataclass
+class ForayPair:
+    "A query foray and its map as they are scored: both embeddings and both forays (headings, odometry)."
+    q:Embeddings    # the query's embeddings (all its scans, or those a protocol keeps)
+    db:Embeddings   # the map's
+    qf:Foray        # the query foray
+    mf:Foray        # the map foray
+
 # %% ../nbs/19_evaluate.ipynb #314c721c
 def add_sequence_results(res:dict,                  # from `evaluate_embeddings`
-                         query:Embeddings, db:Embeddings, # their embeddings
-                         query_foray:Foray, map_foray:Foray, # their forays (for headings)
+                         pair:ForayPair,            # the pair scored (the scans the protocol kept)
                          seq_len:int,               # K
                          protocol:Protocol=PAPER_PROTOCOL, # which pairs count and how
                          metric=None,               # a non-Euclidean distance (Scan Context)
                          turned:Embeddings|None=None, # the query's scans turned half a revolution: also with them
                         ) -> dict:                  # `res` with the sequence results under 'sequence'
     "Sequences of `seq_len` scans (and in metres, given both forays' odometry) beside single scans, per direction."
+    query, db, query_foray, map_foray = pair.q, pair.db, pair.qf, pair.mf
     try: travel = Travel(travelled(query_foray)[query.index], travelled(map_foray)[db.index])
     except RadarError: travel = None                # no odometry: sequences of scans only
     rep = sequence_report(query, db, seq_len, (query_foray.headings[query.index], map_foray.headings[db.index]),
@@ -317,21 +328,34 @@ def score_pair(q:Embeddings, db:Embeddings,   # a query foray's embeddings and i
         if out is not None: save_metrics(Path(out)/'metrics.json', res)
     return res, qs, dbs, p
 
+# %% ../nbs/19_evaluate.ipynb #8fa47f2a
+def score_foray_pair(pair:ForayPair,      # the pair (all the scans of both forays)
+                     protocol:Protocol,   # its stride and dropped queries are applied here
+                     out:Path|None,       # the pair's folder (None: nothing written)
+                     metric=None,         # a non-Euclidean distance (Scan Context)
+                     name:str='',         # what is evaluated
+                     figures:bool=False,  # draw the pair's figures
+                    ) -> dict: # map, query, res (metrics), hits and conds (per query), scored (the ForayPair, protocol)
+    "One pair scored: its metrics, each query's hit at Recall@1 and condition labels, and what was scored."
+    res, qs, dbs, p = score_pair(pair.q, pair.db, protocol, out, metric, name, figures=figures)
+    return dict(map=pair.mf.name, query=pair.qf.name, res=res, hits=embedding_hits(qs, dbs, p, metric),
+                conds=foray_conditions(qs, dbs, pair.qf, pair.mf), scored=(replace(pair, q=qs, db=dbs), p))
+
 # %% ../nbs/19_evaluate.ipynb #1b513ddc
 @delegates(score_pair, keep=True)
-def score_forays(q:Embeddings, db:Embeddings,      # the query's and the map's embeddings
-                 qp:Foray, mp:Foray, out:Path,     # their forays; the evaluation folder
+def score_forays(pair:ForayPair,                   # the query's and the map's embeddings and forays
+                 out:Path,                         # the evaluation folder
                  protocol:Protocol,                # which pairs count and how
                  seq:int|None=None,                # sequences of `seq` scans too
                  turned:Embeddings|None=None,      # the query's scans turned half a revolution (sequences only)
                  **kwargs) -> dict:                    # `score_pair`'s metric and name; `evaluate_embeddings` arguments
     "The metrics (and files) of `q` against `db` on the scans the protocol keeps, with sequences when `seq` is given."
-    res, q, db, p = score_pair(q, db, protocol, out, **kwargs)
+    res, q, db, p = score_pair(pair.q, pair.db, protocol, out, **kwargs)
     if seq is None: return res
     if turned is not None:                         # the scans the protocol kept, by their index in the foray
         turned = Embeddings(turned.emb[np.searchsorted(turned.index, q.index)], q.timestamps, q.xy, q.foray,
                             turned.checkpoint, q.index)
-    res = add_sequence_results(res, q, db, qp, mp, seq, p, kwargs.get('metric'), turned)
+    res = add_sequence_results(res, replace(pair, q=q, db=db), seq, p, kwargs.get('metric'), turned)
     write_sequence_files(out, res, q, db, p, kwargs.get('metric'), kwargs.get('figures', True))
     return res
 
@@ -363,19 +387,27 @@ def representation_tag(features:str='head', # `embed.FEATURES`
         raise RadarError(f"--whiten must be an integer >= 1, got {whiten!r}")
     return ('' if features == 'head' else f' ({features} features)') + ('' if whiten is None else f' (whitened to {whiten})')
 
+# %% ../nbs/19_evaluate.ipynb #fbe3264e
+@dataclass(frozen=True)
+class Evaluation:
+    "How one map/query pair is evaluated beyond its protocol: sequences, figures, the representation scored."
+    seq:int|None=None         # also sequences of this many scans (`add_sequence_results`)
+    match_precision:float=0.8 # precision of the ball-search match matrix (Fig. 2c)
+    figures:bool=True         # draw the figures
+    features:str='head'       # embed with the head's output, or the trunk's ('trunk')
+    whiten:int|None=None      # PCA-whiten to this many dimensions, fitted on the map
+
 # %% ../nbs/19_evaluate.ipynb #06a21192
 @delegates(foray_embeddings, but=['foray', 'map_foray'])
 def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
                     protocol:Protocol=PAPER_PROTOCOL, # without `exclude_s`, `LOOP_CLOSURE_S` when the query is the map
-                    seq:int|None=None,              # also sequences of this many scans (`add_sequence_results`)
-                    match_precision:float=0.8,      # precision of the ball-search match matrix (Fig. 2c)
-                    figures:bool=True,              # draw the figures
+                    how:Evaluation=Evaluation(),    # sequences, figures, the representation scored
                     force:bool=False,               # write into a folder rupr_evaluate did not write
-                    features:str='head',            # embed with the head's output, or the trunk's ('trunk')
-                    whiten:int|None=None,           # PCA-whiten to this many dimensions, fitted on the map
                     **kwargs,                       # `foray_embeddings`: checkpoint or baseline, folder (default
                    ) -> dict:                       # OUT/embeddings), geometry (of baselines), device...
     "What `rupr_evaluate` does; raises `RadarError` on bad input, before anything is created."
+    seq, match_precision, figures = how.seq, how.match_precision, how.figures
+    features, whiten = how.features, how.whiten
     check_evaluation(protocol.exclude_s, seq, match_precision, kwargs.get('device'), kwargs.get('folder'),
                      kwargs.get('weights'))
     out = check_eval_out(out, [map, query, kwargs.get('checkpoint'), kwargs.get('folder')], force)
@@ -404,7 +436,7 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
             q, db = whiten_to_map(q, db, whiten)
             metric = baseline_metric(baseline) if baseline else None
             turned = turned_embeddings(qp, mp, seq, whiten, **ekw)
-            return score_forays(q, db, qp, mp, out, protocol, seq, turned, metric=metric, name=name,
+            return score_forays(ForayPair(q, db, qp, mp), out, protocol, seq, turned, metric=metric, name=name,
                                 match_precision=match_precision,
                                 figures=figures)
     finally:
@@ -524,14 +556,14 @@ def protocol_forays(data, protocol:Protocol) -> tuple[list, list]: # ([(map, que
 def evaluate_protocol(protocol:str|Protocol, # a preset's name (`protocols.PROTOCOLS`) or one
                       data:str,              # the dataset folder, forays under their real names
                       out:str,               # output folder (OUT/pairs/..., OUT/pairs.csv, OUT/summary.json)
-                      checkpoint=None, baseline:str|None=None, # what is evaluated
                       figures:bool=False,    # draw each pair's figures
                       boot:Bootstrap=Bootstrap(), # the intervals' resamples and seed
                       force:bool=False,      # write into a folder rupr_evaluate did not write
-                      **ekw,                 # `foray_embeddings` arguments (weights, geometry, batch_size, ...)
+                      **ekw,                 # `foray_embeddings`'s: checkpoint or baseline, weights, geometry, ...
                      ) -> dict:              # the summary, as summary.json holds it
     "Every pair of a published protocol found under `data`, scored, tabled and summarised."
     p = protocol_named(protocol) if isinstance(protocol, str) else protocol
+    checkpoint, baseline = ekw.get('checkpoint'), ekw.get('baseline')
     out, (pairs, missing) = check_eval_out(out, [data, checkpoint], force), protocol_forays(data, p)
     if baseline is not None: check_baseline(baseline)
     elif checkpoint is not None: model_digest(checkpoint)
@@ -541,12 +573,13 @@ def evaluate_protocol(protocol:str|Protocol, # a preset's name (`protocols.PROTO
     rows, hits, conds = [], [], []
     with locked(make_out(out)):
         for mn, qn, mp, qp in pairs:
-            kw = dict(checkpoint=checkpoint, baseline=baseline, folder=out/'embeddings', map_foray=mp, **ekw)
+            kw = dict(ekw, folder=out/'embeddings', map_foray=mp)
             db, q = foray_embeddings(mp, **kw), foray_embeddings(qp, **kw)
-            res, qs, dbs, sp = score_pair(q, db, p, out/'pairs'/f'{qn}_against_{mn}', metric, name, figures=figures)
-            hits.append(embedding_hits(qs, dbs, sp, metric))
-            conds.append(foray_conditions(qs, dbs, qp, mp))
-            rows.append(pair_row(mn, qn, res, hits[-1], conds[-1], boot))
+            s = score_foray_pair(ForayPair(q, db, qp, mp), p, out/'pairs'/f'{qn}_against_{mn}', metric, name,
+                                 figures)
+            hits.append(s['hits'])
+            conds.append(s['conds'])
+            rows.append(pair_row(mn, qn, s['res'], hits[-1], conds[-1], boot))
         summary = protocol_summary(p, rows, hits, boot)
         summary['conditions'] = condition_summary(p, hits, conds, boot)
         return write_protocol_results(out, rows, summary, missing)
@@ -575,15 +608,14 @@ def flags_geometry(cart_width:int|None=None, cart_resolution:float|None=None, # 
 
 # %% ../nbs/19_evaluate.ipynb #386d8260
 def report_protocol(p:Protocol, data:str|None, out:str, # the protocol, the dataset folder, the output folder
-                    checkpoint, baseline,          # what is evaluated
                     named:str|None,                # --protocol as given (None: --data without it, refused)
                     caught:list,                   # the warnings caught so far (printed here)
                     force:bool=False,              # write into a folder rupr_evaluate did not write
-                    **ekw) -> None:                # `foray_embeddings` arguments
+                    **ekw) -> None:                # `foray_embeddings` arguments (checkpoint or baseline, ...)
     "`rupr_evaluate --protocol NAME --data DIR`: every pair found scored, the forays missing said, the summary printed."
     if data is None: raise RadarError('give --map and --query (or --data with --protocol)')
     if named is None: raise RadarError('--data needs --protocol (which forays and pairs to score)')
-    s = evaluate_protocol(p, data, out, checkpoint, baseline, force=force, **ekw)
+    s = evaluate_protocol(p, data, out, force=force, **ekw)
     if s['missing']:
         n = len(SPLITS[p.name].forays)
         print(f"rupr_evaluate: warning: {len(s['missing'])} of the protocol's {n} named forays are not under {data}: "
@@ -631,9 +663,10 @@ def rupr_evaluate(map:Param('the map (database) foray folder (or give --data)', 
             if data is not None or map is None or query is None:
                 if features != 'head' or whiten is not None:
                     raise RadarError("--features and --whiten score one --map and --query, not a protocol's pairs")
-                return report_protocol(p, data, out, checkpoint, baseline, protocol, caught, force, **ekw)
-            res = evaluate_forays(map, query, out, p, seq, match_precision, figures, force, features, whiten,
-                                  checkpoint=checkpoint,
+                return report_protocol(p, data, out, protocol, caught, force, checkpoint=checkpoint,
+                                       baseline=baseline, **ekw)
+            how = Evaluation(seq, match_precision, figures, features, whiten)
+            res = evaluate_forays(map, query, out, p, how, force, checkpoint=checkpoint,
                                   baseline=baseline, folder=embeddings, **ekw)
     for w in caught: print(f"rupr_evaluate: warning: {w.message}", file=sys.stderr)
     print(evaluation_markdown(res))   # this run's results, whatever another process wrote since

@@ -24,7 +24,7 @@ from .evaluate import (foray_embeddings, evaluate_embeddings, add_sequence_resul
 from .localise import sequence_markdown
 from .figures import write_bar_charts
 from .simulate import (is_simulated, DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH, default_configs,
-                                     world_settings, simulate_world, default_tests)
+                                     world_settings, simulate_world, default_tests, WorldShape)
 
 # %% auto #0
 __all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'LANES', 'SPREAD', 'PAPER', 'PAPER_F_SCORES', 'COMPARED', 'PUBLISHED',
@@ -144,24 +144,24 @@ def world_folder(out:Path, # the experiment folder
     return out/('world' if seed == 0 else f'world-seed{seed}')
 
 # %% ../nbs/20_reproduce.ipynb #2e12a6f6
-def default_settings(forays:int, km:float, seed:int, # the world's shape and seed
-                     train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
-                     tests:int|None=None,             # evaluation forays (None: `simulate.default_tests`)
-                     **sensor,                        # `SensorConfig` overrides
-                    ) -> dict:                        # the entries of `world.json` that must match
+def default_settings(shape:WorldShape, # the world's forays and seed
+                     km:float,          # its route's length (km)
+                     **sensor,          # `SensorConfig` overrides
+                    ) -> dict:          # the entries of `world.json` that must match
     "`simulate.world_settings` of the default world of these settings (`simulate.default_configs`)."
-    tests = default_tests(forays) if tests is None else tests
-    return world_settings(seed, forays, train_length, *default_configs(km, **sensor), tests)
+    return world_settings(shape, *default_configs(km, **sensor))
 
 # %% ../nbs/20_reproduce.ipynb #5b7d1122
-def world_is_there(folder:Path, forays:int, km:float, seed:int, # the world's shape and seed
-                   train_length:float=TRAIN_LENGTH, tests:int|None=None, **sensor) -> bool: # as `default_settings`
+def world_is_there(folder:Path,      # where the world would be
+                   shape:WorldShape,  # its forays and seed
+                   km:float, **sensor, # its route's length (km), `SensorConfig` overrides
+                  ) -> bool:
     "Whether `folder` holds the complete world of these settings (a message when a different one is there)."
     try:
         read_split(folder/'split.json', folder)
         meta = json.loads((folder/'world.json').read_text())
     except (RadarError, OSError, json.JSONDecodeError): return False
-    want = default_settings(forays, km, seed, train_length, tests, **sensor)
+    want = default_settings(shape, km, **sensor)
     differ = [k for k, v in want.items() if meta.get(k) != v]
     if not differ: return True
     print(f"{folder}: a different world is there (different {', '.join(differ)}); generating anew")
@@ -179,26 +179,22 @@ def world_leftovers(folder:Path,  # where the world would be generated
 
 # %% ../nbs/20_reproduce.ipynb #38429581
 def default_world(folder:str|Path,     # where the world lives (created)
-                  forays:int=DEFAULT_FORAYS, # total forays: forays-tests training, map, query, test-02, ...
+                  shape:WorldShape=WorldShape(), # its forays (training, map, query, test-02, ...) and seed
                   km:float=DEFAULT_KM, # route length (km)
-                  seed:int=0,          # the world's seed
                   progress:bool=True,  # progress bar
                   owned:bool=False,    # rupr_reproduce wrote the world there (it may replace it)
-                  train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
-                  tests:int|None=None, # evaluation forays (None: `simulate.default_tests(forays)`)
                   **sensor,            # `SensorConfig` overrides (e.g. bins=...) for small test worlds
                  ) -> Path:            # the world's folder, with its split.json
     "The default synthetic world in `folder`: reused when complete, else generated (never over others' files)."
     folder = Path(folder)
-    if world_is_there(folder, forays, km, seed, train_length, tests, **sensor): return folder
+    if world_is_there(folder, shape, km, **sensor): return folder
     left = world_leftovers(folder, owned)
     if left: raise RadarError(f"{folder}: holds files that are not a world rupr_reproduce wrote ({', '.join(left[:5])}"
                               f"{', ...' if len(left) > 5 else ''}); move them away or choose another --out")
-    if progress: print(f"generating the default world into {folder} ({forays} forays, a {km} km route, seed {seed})",
-                       flush=True)
+    if progress: print(f"generating the default world into {folder} ({shape.forays} forays, a {km} km route, "
+                       f"seed {shape.seed})", flush=True)
     wc, sc, dc = default_configs(km, **sensor)
-    simulate_world(folder, forays=forays, seed=seed, world_cfg=wc, sensor=sc, drive_cfg=dc, force=folder.exists(),
-                   progress=progress, train_length=train_length, tests=tests)
+    simulate_world(folder, shape, world_cfg=wc, sensor=sc, drive_cfg=dc, force=folder.exists(), progress=progress)
     return folder
 
 # %% ../nbs/20_reproduce.ipynb #24cc234a
@@ -248,7 +244,8 @@ def train_variants(train_forays:list,  # training foray folders
     return runs
 
 # %% ../nbs/20_reproduce.ipynb #fe361be4
-from .evaluate import score_pair, flags_protocol, pair_row, table_markdown
+from .evaluate import (ForayPair, Evaluation, score_foray_pair, flags_protocol, pair_row,
+                                     table_markdown)
 from .protocols import PROTOCOLS, embedding_hits
 from .conditions import foray_conditions
 from .uncertainty import Bootstrap, bootstrap_pairs, bootstrap_recall
@@ -261,39 +258,40 @@ def pair_folder(out:Path, name:str, # the experiment folder; the model or baseli
     return out/'eval'/name if tuple(pair) == tuple(named) else out/'eval'/name/'pairs'/f'{pair[1]}_against_{pair[0]}'
 
 # %% ../nbs/20_reproduce.ipynb #80b8bedd
-def score_model_pair(q, db, qf:Foray, mf:Foray, # the query's and the map's embeddings; their forays
+def score_model_pair(pair:ForayPair, # the query's and the map's embeddings and forays
                      protocol:Protocol, folder:Path, metric=None, # how scored; where to; a non-Euclidean distance
                      name:str='', figures:bool=False, # what is evaluated; draw its figures
-                    ) -> dict: # map, query, res (metrics), hits and conds (per query), scored (qs, dbs, protocol)
-    "One pair scored for one model: its metrics with Recall@1 by direction, and each query's hit and labels."
+                    ) -> dict: # `evaluate.score_foray_pair`'s, its metrics with Recall@1 by direction
+    "One pair scored for one model (`evaluate.score_foray_pair`, as `rupr_evaluate` scores), and by direction."
+    qf, mf = pair.qf, pair.mf
     protocol = protocol.but(exclude_s=loop_closure_exclusion(mf, qf, protocol.exclude_s))   # the map as query
-    res, qs, dbs, p = score_pair(q, db, protocol, folder, metric, name, figures=figures)
-    res['recall_at_1_by_direction'] = recall_by_direction(qs, dbs, qf, mf, p, metric)
-    return dict(map=mf.name, query=qf.name, res=res, hits=embedding_hits(qs, dbs, p, metric),
-                conds=foray_conditions(qs, dbs, qf, mf), scored=(qs, dbs, p))
+    s = score_foray_pair(pair, protocol, folder, metric, name, figures)
+    sp, p = s['scored']
+    s['res']['recall_at_1_by_direction'] = recall_by_direction(sp.q, sp.db, qf, mf, p, metric)
+    return s
 
 # %% ../nbs/20_reproduce.ipynb #197c825c
 @delegates(foray_embeddings, but=['folder', 'map_foray', 'batch_size', 'device'])
 def evaluate_one(name:str, forays:dict, pairs:list, out:Path, # what; {name: Foray}; [(map, query)], named first
                  protocol:Protocol=PAPER_PROTOCOL, # which pairs count and how
                  fresh:bool=False,                 # a model trained now: its saved embeddings are stale
-                 figures:bool=False, seq:int|None=None, # draw the named pair's figures; also its sequences
+                 how:Evaluation=Evaluation(figures=False), # the named pair's figures and sequences (`seq`)
                  **kwargs) -> dict:                # `foray_embeddings` arguments (checkpoint or baseline, ...)
     "Embed each foray once (reusing saved embeddings unless `fresh`), score every pair: the named pair's metrics."
-    emb_dir = out/'embeddings'/name
+    emb_dir, figures, seq = out/'embeddings'/name, how.figures, how.seq
     if fresh: remove_ours(emb_dir, lambda rel: rel.suffix == '.npz')  # a model trained now: its old embeddings go
     base = kwargs.get('baseline')
     metric, named = baseline_metric(base) if base else None, forays[pairs[0][0]]   # VLAD: the named map's codebook
     embs = {f: foray_embeddings(forays[f], map_foray=named, folder=emb_dir, **kwargs)
             for f in dict.fromkeys(f for p in pairs for f in p)}
-    scored = [score_model_pair(embs[q], embs[m], forays[q], forays[m], protocol,
+    scored = [score_model_pair(ForayPair(embs[q], embs[m], forays[q], forays[m]), protocol,
                                pair_folder(out, name, (m, q), pairs[0]), metric, name, figures and k == 0)
               for k, (m, q) in enumerate(pairs)]
-    res, (qs, dbs, p) = scored[0]['res'], scored[0].pop('scored')
+    res, (sp, p) = scored[0]['res'], scored[0].pop('scored')   # the named pair: its query and map
     for s in scored[1:]: s.pop('scored')
     if seq:
-        res = add_sequence_results(res, qs, dbs, forays[pairs[0][1]], named, seq, p, metric)
-        write_sequence_files(pair_folder(out, name, pairs[0], pairs[0]), res, qs, dbs, p, metric, figures)
+        res = add_sequence_results(res, sp, seq, p, metric)
+        write_sequence_files(pair_folder(out, name, pairs[0], pairs[0]), res, sp.q, sp.db, p, metric, figures)
     return dict(res, over_pairs=scored)
 
 # %% ../nbs/20_reproduce.ipynb #984cb320
@@ -536,12 +534,13 @@ def experiment_data(data, split, out:Path, world:dict|None=None, progress:bool=T
                    ) -> tuple: # (data folder, Split)
     "The data folder (the default world, generated into `world_folder(out, seed)`, when `data` is None) and its split."
     if data is None:
-        world = dict(world or {})
-        folder = world_folder(out, world.get('seed', 0))
+        world = dict(world or {})          # `WorldShape`'s fields, then km and `SensorConfig` overrides
+        shape = WorldShape(**{k: world.pop(k) for k in ('forays', 'seed', 'train_length', 'tests') if k in world})
+        folder = world_folder(out, shape.seed)
         m = manifest or dict(written=[], foreign=[])
         owned = not folder.exists() or (folder.name in m['written'] and folder.name not in m['foreign'])
         if owned and manifest is not None: write_manifest(out, manifest, folder.name)
-        data = default_world(folder, progress=progress, owned=owned, **world)
+        data = default_world(folder, shape, progress=progress, owned=owned, **world)
     data = Path(data)
     return data, read_split(Path(split) if split else data/'split.json', data)
 
@@ -576,11 +575,12 @@ def evaluate_models(runs:dict,                     # from `train_variants`
     results, kw = {}, dict(progress=ex.progress, cache_dir=ex.overrides['cache_dir'])
     for v, (run, fresh) in runs.items():
         if ex.progress: print(f"== evaluating {v} on {len(pairs)} pairs", flush=True)
-        results[v] = evaluate_one(v, forays, pairs, out, ex.protocol, fresh, v == 'vTR2', ex.seq, checkpoint=run,
-                                  **kw)
+        how = Evaluation(ex.seq, figures=v == 'vTR2')      # the figures of vTR2 alone (Fig. 2)
+        results[v] = evaluate_one(v, forays, pairs, out, ex.protocol, fresh, how, checkpoint=run, **kw)
     for b in ex.baselines:
         if ex.progress: print(f"== evaluating baseline {b} on {len(pairs)} pairs", flush=True)
-        results[b] = evaluate_one(b, forays, pairs, out, ex.protocol, seq=ex.seq, baseline=b,
+        how = Evaluation(ex.seq, figures=False)
+        results[b] = evaluate_one(b, forays, pairs, out, ex.protocol, how=how, baseline=b,
                                   geometry=ex.geometry, weights=ex.weights, **kw)
     return results
 

@@ -4,10 +4,11 @@
 
 # %% ../nbs/08_simulate.ipynb #2bd7db2e
 from __future__ import annotations
-from dataclasses import dataclass, asdict
+from dataclasses import dataclass, asdict, replace
 from pathlib import Path
 import ctypes, json, os, shutil, signal, sys
 import numpy as np
+from fastcore.basics import patch
 from fastcore.script import Param
 from .core import (RadarError, cli, run_command, remove_ours, write_atomic, command_errors,
                                  check_name, check_out)
@@ -21,9 +22,10 @@ from .drive import DriveConfig, Trajectory, Vehicles, foray_path, drive, foray_v
 # %% auto #0
 __all__ = ['ORIGIN_NE', 'T0_US', 'DEFAULT_FORAYS', 'DEFAULT_TESTS', 'DEFAULT_KM', 'TRAIN_LENGTH', 'QUERY_SAME', 'FORAY_FILES',
            'read_trajectory', 'write_ins', 'write_odometry', 'ForayPlan', 'plan_scans', 'foray_town',
-           'render_foray_scan', 'finish_foray', 'default_tests', 'query_turn', 'is_turning', 'plan_foray', 'plan_world',
-           'plan_poses', 'render_forays', 'is_simulated', 'world_settings', 'simulate_world', 'default_configs',
-           'simulate_along', 'preset_geometry', 'record_preset', 'fit_to_image', 'rupr_simulate', 'main']
+           'render_foray_scan', 'finish_foray', 'default_tests', 'query_turn', 'is_turning', 'WorldShape', 'plan_foray',
+           'plan_world', 'plan_poses', 'render_forays', 'is_simulated', 'world_settings', 'simulate_world',
+           'default_configs', 'simulate_along', 'preset_geometry', 'record_preset', 'fit_to_image', 'rupr_simulate',
+           'main']
 
 # %% ../nbs/08_simulate.ipynb #0b6d1a69
 def _odometry_trajectory(path):
@@ -150,6 +152,7 @@ def _jsonable(o):
     if isinstance(o, (np.integer, np.floating)): return o.item()
     raise TypeError(type(o))
 
+# %% ../nbs/08_simulate.ipynb #b34f1261
 def finish_foray(out, plan, sensor, drive_cfg):
     "Write timestamps, INS, odometry and metadata of a rendered foray, then rename it into place."
     tmp = Path(out) / f".{plan.name}.partial"
@@ -210,15 +213,39 @@ def is_turning(name:str) -> bool: # an evaluation foray's name
     "Whether an evaluation foray turns round so that about `QUERY_SAME` of it heads the map's way (`query_turn`)."
     return name == 'query' or (name.startswith('test-') and int(name[5:]) % 2 == 1)
 
+# %% ../nbs/08_simulate.ipynb #c5a2945b
+@dataclass(frozen=True)
+class WorldShape:
+    "The forays of a simulated world: how many, which are the evaluation's, how far training drives, its seed."
+    forays:int=DEFAULT_FORAYS       # total forays: forays-tests training forays, `map`, `query`, `test-02`, ...
+    seed:int=0                      # the world's seed
+    train_length:float=TRAIN_LENGTH # the fraction of the route each training foray drives
+    tests:int|None=None             # evaluation forays, >= 2 (None: `default_tests(forays)`)
+
+# %% ../nbs/08_simulate.ipynb #8dfdf300
+@patch
+def check(self:WorldShape) -> WorldShape: # with its `tests` decided
+    "The shape with its evaluation forays decided; refused unless it leaves training, map and query forays."
+    if self.forays < 3: raise RadarError(f"need at least 3 forays (training, map and query), got {self.forays}")
+    tests = default_tests(self.forays) if self.tests is None else self.tests
+    if not 2 <= tests < self.forays:
+        raise RadarError(f"need 2 or more evaluation forays and at least one training foray: {tests} of {self.forays}")
+    if not 0 < self.train_length <= 1:
+        raise RadarError(f"the training length must be in (0, 1], got {self.train_length}")
+    return replace(self, tests=tests)
+
 # %% ../nbs/08_simulate.ipynb #77a98ada
-def plan_foray(world:World, k:int, n_forays:int, t0:int, # the town, which foray of how many, its start (us)
-               sensor:SensorConfig, drive_cfg:DriveConfig, seed:int,
-               train_length:float=TRAIN_LENGTH, # the fraction of the route a training foray drives
-               tests:int=2,                     # the last `tests` forays are the evaluation's (map, query, ...)
+def plan_foray(world:World,          # the town
+               k:int,                # which of the world's forays
+               t0:int,               # its start (us)
+               shape:WorldShape,     # the world's forays, checked (`WorldShape.check`)
+               sensor:SensorConfig,  # the sensor (for the scan rate)
+               drive_cfg:DriveConfig, # how to drive
               ) -> ForayPlan:
-    "The plan of the `k`-th foray of the world of `seed`: its path, drive, vehicles and scan times."
+    "The plan of the `k`-th foray of the world of `shape.seed`: its path, drive, vehicles and scan times."
+    seed = shape.seed
     rng = np.random.default_rng([seed, 1, k])
-    name, lane, start, rev, length = _foray_kind(k, n_forays, drive_cfg, rng, train_length, tests)
+    name, lane, start, rev, length = _foray_kind(k, shape.forays, drive_cfg, rng, shape.train_length, shape.tests)
     if is_turning(name): rev = query_turn(world, lane, start, drive_cfg, [seed, 1, k], sensor.rate)
     traj = drive(*foray_path(world.route, lane, start, rev, length), drive_cfg, rng)
     veh = foray_vehicles(world, rng, drive_cfg.p_parked, drive_cfg.traffic_per_km)
@@ -231,21 +258,15 @@ def plan_foray(world:World, k:int, n_forays:int, t0:int, # the town, which foray
 
 # %% ../nbs/08_simulate.ipynb #93b7f43b
 def plan_world(world:World,       # the town (with its route)
-               n_forays:int,      # total number of forays, >= tests + 1 (train..., map, query, ...)
+               shape:WorldShape,  # its forays and seed
                sensor:SensorConfig, # the sensor (for the scan rate)
                drive_cfg:DriveConfig, # how to drive
-               seed:int,          # the world's seed
-               train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
-               tests:int=2,       # evaluation forays: `map`, `query`, `test-02`, ... (>= 2)
               ) -> list:
     "Foray plans `train-00`, ..., `map`, `query`, `test-02`, ... along the world's route."
-    if n_forays < 3: raise RadarError(f"need at least 3 forays (training, map and query), got {n_forays}")
-    if not 2 <= tests < n_forays:
-        raise RadarError(f"need 2 or more evaluation forays and at least one training foray: {tests} of {n_forays}")
-    if not 0 < train_length <= 1: raise RadarError(f"the training length must be in (0, 1], got {train_length}")
+    shape = shape.check()
     plans, t0 = [], T0_US
-    for k in range(n_forays):
-        plans.append(plan_foray(world, k, n_forays, t0, sensor, drive_cfg, seed, train_length, tests))
+    for k in range(shape.forays):
+        plans.append(plan_foray(world, k, t0, shape, sensor, drive_cfg))
         t0 += int((plans[-1].traj.duration + 3600) * 1e6)        # forays an hour apart
     return plans
 
@@ -350,19 +371,22 @@ def _write_json(path:Path, obj):
     write_atomic(path, lambda tmp: tmp.write_text(json.dumps(obj, indent=1, default=_jsonable)))
 
 # %% ../nbs/08_simulate.ipynb #b2ca88fd
-def world_settings(seed:int, forays:int, train_length:float, # the world's seed and shape
-                   world_cfg:WorldConfig, sensor:SensorConfig, drive_cfg:DriveConfig, # its town, sensor, driving
-                   tests:int=2,                                  # its evaluation forays
+def world_settings(shape:WorldShape,     # the world's forays and seed
+                   world_cfg:WorldConfig, # its town
+                   sensor:SensorConfig,   # its sensor
+                   drive_cfg:DriveConfig, # its driving
                   ) -> dict:  # as `world.json` records them, read back
     "The settings of a simulated world as its `world.json` records them (what decides whether a world can be reused)."
-    d = dict(seed=seed, forays=forays, tests=tests, train_length=train_length, world=asdict(world_cfg),
-             sensor=asdict(sensor), drive=asdict(drive_cfg))
+    shape = shape.check()
+    d = dict(seed=shape.seed, forays=shape.forays, tests=shape.tests, train_length=shape.train_length,
+             world=asdict(world_cfg), sensor=asdict(sensor), drive=asdict(drive_cfg))
     return json.loads(json.dumps(d, default=_jsonable))
 
 # %% ../nbs/08_simulate.ipynb #b2ca8900
-def _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg, train_length, tests=2):
+def _write_world_files(out, plans, shape, world, sensor, drive_cfg): # as `simulate_world`'s, its plans and World
     "`world.json` (every parameter, the route's length), then `split.json` (which forays train, map, query, test)."
-    meta = dict(world_settings(seed, forays, train_length, world.cfg, sensor, drive_cfg, tests),
+    tests = shape.check().tests
+    meta = dict(world_settings(shape, world.cfg, sensor, drive_cfg),
                 route_m=world.route.length, origin_northing_easting=ORIGIN_NE)
     _write_json(out / 'world.json', meta)
     split = dict(train=[p.name for p in plans[:-tests]], map='map', query='query')
@@ -371,29 +395,22 @@ def _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg, train
 
 # %% ../nbs/08_simulate.ipynb #ff64e703
 def simulate_world(out:str|Path,   # output folder: one sub-folder per foray
-                   forays:int=DEFAULT_FORAYS, # total forays: forays-tests training forays, `map`, `query`, ...
-                   seed:int=0,     # the world's seed
+                   shape:WorldShape=WorldShape(), # its forays (training, `map`, `query`, ...) and seed
                    world_cfg:WorldConfig|None=None, # the town (default: `WorldConfig(km=DEFAULT_KM)`)
                    sensor:SensorConfig|None=None,  # the sensor (default: `SensorConfig()`)
                    drive_cfg:DriveConfig|None=None, # the driving (default: `DriveConfig()`)
                    force:bool=False, # overwrite a non-empty `out`
                    workers:int=0,  # processes (0: every core)
                    progress:bool=True, # progress bar
-                   train_length:float=TRAIN_LENGTH, # the fraction of the route each training foray drives
-                   tests:int|None=None, # evaluation forays: map, query, test-02, ... (None: `default_tests(forays)`)
                   ) -> list:       # the foray folders
     "Generate a world and write its forays, `split.json` and `world.json` into `out`."
     world_cfg, sensor, drive_cfg = _configs(world_cfg, sensor, drive_cfg)
-    if forays < 3: raise RadarError(f"need at least 3 forays (training, map and query), got {forays}")
-    tests = default_tests(forays) if tests is None else tests
-    if not 2 <= tests < forays:
-        raise RadarError(f"need 2 or more evaluation forays and at least one training foray: {tests} of {forays}")
-    if not 0 < train_length <= 1: raise RadarError(f"the training length must be in (0, 1], got {train_length}")
+    shape = shape.check()
     out = _prepare_out(out, force)
-    world = make_world(world_cfg, seed)
-    plans = plan_world(world, forays, sensor, drive_cfg, seed, train_length, tests)
+    world = make_world(world_cfg, shape.seed)
+    plans = plan_world(world, shape, sensor, drive_cfg)
     done = render_forays(out, world, plans, sensor, drive_cfg, workers, progress=progress)
-    _write_world_files(out, plans, seed, forays, world, sensor, drive_cfg, train_length, tests)   # last: names them
+    _write_world_files(out, plans, shape, world, sensor, drive_cfg)   # last: names them
     return done
 
 # %% ../nbs/08_simulate.ipynb #1a0df5bd
@@ -491,14 +508,13 @@ def _flag_sensor(preset, bins, resolution, azimuths, # the sensor preset and the
     return fit_to_image(sensor, preset, **(fit or {}))
 
 # %% ../nbs/08_simulate.ipynb #83430a1c
-def _run(out, preset, forays, trajectory, max_scans, # `rupr_simulate`'s flags
-         train_length=TRAIN_LENGTH, tests=None,
-         **how): # `simulate_world`'s and `simulate_along`'s: seed, sensor (`_flag_sensor`), world_cfg, force, ...
+def _run(out, preset, shape, trajectory, max_scans, # `rupr_simulate`'s flags (its world's as a `WorldShape`)
+         **how): # `simulate_world`'s and `simulate_along`'s: sensor (`_flag_sensor`), world_cfg, force, ...
     "Check the flags and simulate; the foray folders written (with their sensor preset recorded)."
     if how.get('workers', 0) < 0: raise RadarError(f"--workers must be >= 0, got {how['workers']}")
     if max_scans is not None and max_scans < 1: raise RadarError(f"--max-scans must be >= 1, got {max_scans}")
-    if trajectory: done = [simulate_along(trajectory, out, max_scans=max_scans, **how)[0]]
-    else: done = simulate_world(out, forays, train_length=train_length, tests=tests, **how)
+    if trajectory: done = [simulate_along(trajectory, out, seed=shape.seed, max_scans=max_scans, **how)[0]]
+    else: done = simulate_world(out, shape, **how)
     if preset: record_preset(done, preset)
     return done
 
@@ -542,8 +558,8 @@ def rupr_simulate(out:str,           # output folder (must be empty unless --for
     with command_errors('rupr_simulate'):
         sc = _flag_sensor(sensor, bins, resolution, azimuths, off or [], dict(max_range=max_range, bin_size=bin_size))
         wc = WorldConfig(km=km, junctions=junctions, **town).check()
-        done = _run_cleanly(out, sensor, forays, trajectory, max_scans, train_length, tests, seed=seed, force=force,
-                            workers=workers, progress=progress, sensor=sc, world_cfg=wc)
+        done = _run_cleanly(out, sensor, WorldShape(forays, seed, train_length, tests), trajectory, max_scans,
+                            force=force, workers=workers, progress=progress, sensor=sc, world_cfg=wc)
     print(f"wrote {len(done)} forays to {out}: {', '.join(p.name for p in done)}")
     return done
 

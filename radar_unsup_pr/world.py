@@ -351,6 +351,7 @@ def _frame(streets, cfg):
     H, W = (np.ceil((allp.max(0) + cfg.margin - origin) / cfg.cell).astype(int) + 1)
     return origin, (H, W)
 
+# %% ../nbs/05_world.ipynb #b0cd859f
 def _px(world_xy, origin, cell):
     "cv2 point coordinates (col, row) as int32 for world points."
     ij = (world_xy - origin) / cell
@@ -402,6 +403,7 @@ def _facade_points(layout, near, cfg, rng):
     u = rng.uniform(0, fl[-1], rng.poisson(fl[-1] / cfg.facade_points))
     layout.facade_points += [near[min(np.searchsorted(fl, x), len(near) - 1)] for x in u]
 
+# %% ../nbs/05_world.ipynb #950b9f9a
 def _back_building(layout, seg, side, d0, h_front, cfg, rng):
     "A building `back_gap` behind `d0`, as tall as `h_front` times `back_taller` (a fresh height without one)."
     b0 = d0 + rng.uniform(*cfg.back_gap)
@@ -410,8 +412,10 @@ def _back_building(layout, seg, side, d0, h_front, cfg, rng):
     layout.buildings.append((back, rng.uniform(90, 255), h))
 
 # %% ../nbs/05_world.ipynb #5568a704
-def _lot(layout, seg, side, d0, dp, ln, kind, rf, rng, cfg):
+def _lot(layout, seg, side, base, lot, rng, cfg):  # `lot`: (length, kind, setback, depth, reflectivity)
     "One lot along `seg`, `d0` to `d0 + dp` metres off the centre line: a building, trees, open ground or a gap."
+    ln, kind, sb, dp, rf = lot
+    d0 = base + sb
     poly = np.concatenate([offset(seg, side * d0), offset(seg, side * (d0 + dp))[::-1]])
     h = log_uniform(cfg.heights, rng) if kind == 0 else 0.
     if kind == 0:
@@ -437,7 +441,7 @@ def _lots(layout, l, sl, w, side, lots, cfg, rng):
         ln *= rng.uniform(0.9, 1.1)
         e = min(s + ln, sl[-1] - 6)
         seg = l[(sl >= s) & (sl <= e)]
-        if len(seg) >= 2: _lot(layout, seg, side, base + sb, dp, ln, kind, rf, rng, cfg)
+        if len(seg) >= 2: _lot(layout, seg, side, base, (ln, kind, sb, dp, rf), rng, cfg)
         s = e + rng.uniform(*cfg.gap)
 
 # %% ../nbs/05_world.ipynb #87f8eb36

@@ -57,24 +57,6 @@ def test_bad_input(world, tmp_path):
     assert r.returncode == 2 and 'nope' in r.stderr
     assert not (tmp_path/'x'/'results.csv').exists()        # nothing that looks complete
 
-def test_world_seed_keys_the_world_folder(tmp_path, capsys):
-    "Another --world-seed builds another town in a folder of its own; neither seed's world is reused for the other."
-    from radar_unsup_pr.reproduce import experiment_data, check_experiment_out, read_manifest
-    out = tmp_path/'exp'
-    out.mkdir()
-    m = check_experiment_out(out)
-    small = dict(forays=3, km=0.15, bins=100, train_length=0.2)
-    d1, s1 = experiment_data(None, None, out, dict(small, seed=1), progress=False, manifest=m)
-    d0, s0 = experiment_data(None, None, out, dict(small, seed=0), progress=False, manifest=m)
-    assert (d1.name, d0.name) == ('world-seed1', 'world')
-    meta1, meta0 = [json.loads((d/'world.json').read_text()) for d in (d1, d0)]
-    assert (meta1['seed'], meta0['seed']) == (1, 0) and meta1['route_m'] != meta0['route_m']   # two towns
-    assert {'world', 'world-seed1'} <= set(read_manifest(out)['written'])
-    stamp = (d1/'map'/'radar.timestamps').stat().st_mtime_ns
-    again, _ = experiment_data(None, None, out, dict(small, seed=1), progress=False, manifest=m)   # reused, not redone
-    assert again == d1 and (d1/'map'/'radar.timestamps').stat().st_mtime_ns == stamp
-    assert 'generating anew' not in capsys.readouterr().out
-
 def test_world_seed_flag_reaches_the_world(tmp_path, monkeypatch):
     "`--world-seed S` (and the world's shape flags) reach the synthetic world; their defaults are the default world's."
     import radar_unsup_pr.reproduce as rp

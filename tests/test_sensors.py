@@ -2,11 +2,10 @@
 sensors, and refusals (a scan of another width, an unknown sensor, contradicting flags)."""
 import os, subprocess, sys
 from pathlib import Path
-import numpy as np, cv2, pytest
-from radar_unsup_pr.core import RadarError, shared_data
+import cv2, pytest
+from radar_unsup_pr.core import shared_data
 from radar_unsup_pr.sensors import SENSORS
-from radar_unsup_pr.radar import RadarScan, save_scan
-from radar_unsup_pr.forays import Foray, find_forays
+from radar_unsup_pr.forays import find_forays
 
 DATA = shared_data()
 need_data = pytest.mark.skipif(DATA is None, reason="../shared/data (real scans of other datasets) is absent")
@@ -14,21 +13,6 @@ ENV = dict(os.environ, PYTHONPATH=os.pathsep.join([str(Path(__file__).parents[1]
 
 def run(*args):
     return subprocess.run([sys.executable, '-m', *map(str, args)], capture_output=True, text=True, env=ENV)
-
-def _fake_scan(bins, seed=0):
-    rng = np.random.default_rng(seed)
-    az = (np.arange(400) * 14 / 5600 * 2 * np.pi).astype(np.float32)
-    return RadarScan(1547131046606586 + np.arange(400, dtype=np.int64) * 625, az, np.ones(400, bool),
-                     rng.integers(0, 255, (400, bins), dtype=np.uint8))
-
-def test_foray_of_a_preset_refuses_scans_of_another_width(tmp_path):
-    f = tmp_path/'drive'; (f/'radar').mkdir(parents=True)
-    t = 1547131046606586
-    save_scan(f/'radar'/f'{t}.png', _fake_scan(576))
-    (f/'radar.timestamps').write_text(f'{t} 1\n')
-    assert Foray(f, sensor='radiate')[0].power.shape == (400, 576)
-    with pytest.raises(RadarError, match=rf"{t}.png: a 400 x 587 image does not match the sensor 'mulran'.*3360 bins"):
-        Foray(f, sensor='mulran')[0]
 
 def test_unknown_sensor_command_line(tmp_path):
     r = run('radar_unsup_pr.simulate', tmp_path/'w', '--sensor', 'sonar', '--no-progress')

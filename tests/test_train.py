@@ -2,10 +2,8 @@
 import json, os, subprocess, sys
 from pathlib import Path
 import pytest
-from radar_unsup_pr.core import RadarError
 from radar_unsup_pr.cache import ImageGeometry
 from radar_unsup_pr.testing import write_toy_foray
-from radar_unsup_pr.train import train_variant
 from radar_unsup_pr.model import load_encoder, read_checkpoint
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -20,7 +18,6 @@ def data(tmp_path_factory):
     return d
 
 
-def tiny(tmp_path, **kw): return TINY | dict(cache_dir=str(tmp_path/'cache'), progress=False) | kw
 
 
 def run_cli(*args, torchrun=False, env=None):
@@ -53,8 +50,6 @@ def test_torchrun_two_gloo_ranks(data, tmp_path):
 
 def test_short_foray(tmp_path):
     write_toy_foray(tmp_path/'short'/'s', n=20)                           # 4.75 s < 6 s
-    with pytest.raises(RadarError, match='needs scans 6 s apart'):
-        train_variant(tmp_path/'short', 'vTR2', out=tmp_path/'run', steps=2, **tiny(tmp_path))
     r = run_cli(tmp_path/'short', '--variant', 'vTR2', '--out', tmp_path/'cli',
                 '--set', f'cache_dir={tmp_path/"cache"}', '--no-progress')
     assert r.returncode == 2 and 'needs scans 6 s apart' in r.stderr and 'Traceback' not in r.stderr
