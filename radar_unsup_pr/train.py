@@ -509,14 +509,12 @@ def train_variant(data,                      # a foray, a folder of forays, or a
                   variant:str='vTR2',        # 'vR', 'vT', 'vTR' or 'vTR2'
                   profile:str='quick',       # 'paper' or 'quick'
                   out:str|Path='runs/train', # the run folder
-                  epochs:int|None=None,      # override the profile's epochs
-                  steps:int|None=None,       # cap the optimiser steps (smoke runs)
                   resume:bool=False,         # continue an interrupted run in `out` (a finished one is left)
                   progress:bool=True,        # progress bars
-                  **overrides,               # any other setting, e.g. lr=1e-4, batch_size=8, cart_width=32
-                 ) -> dict:                  # summary of the run
+                  **overrides,               # `make_config`'s: epochs=, steps= (a cap, for smoke runs), and any
+                 ) -> dict:                  # other setting (lr=1e-4, batch_size=8, cart_width=32); the run's summary
     "Train one variant on `data`; writes out/checkpoint.pt, config.json, metrics.csv and DONE."
-    cfg = make_config(data, variant, profile, epochs, steps, **overrides)
+    cfg = make_config(data, variant, profile, **overrides)
     done = finished_run(cfg, out) if resume else None
     return done if done is not None else run_training(cfg, out, resume, progress)
 
@@ -566,7 +564,8 @@ def rupr_train(data:Param("a foray, or a folder of forays", str, nargs='+', opt=
               ):
     "Train one variant of the paper on a foray or a folder of forays (errors: a message and exit status 2)."
     with command_errors('rupr_train'):
-        r = train_variant(data, variant, profile, out, epochs, steps, resume, progress, **parse_sets(set))
+        r = train_variant(data, variant, profile, out, resume, progress, epochs=epochs, steps=steps,
+                          **parse_sets(set))
     if int(os.environ.get('RANK', 0)) == 0:
         state = 'already finished' if r.get('skipped') else 'finished'
         print(f"rupr_train: {state}: {r['global_step']} steps -> {r['out']}")

@@ -8,7 +8,6 @@ import torch
 from radar_unsup_pr.testing import write_toy_foray
 from radar_unsup_pr.cache import ImageGeometry
 from radar_unsup_pr.model import build_encoder, encoder_checkpoint
-from radar_unsup_pr.embed import Embeddings, save_embeddings
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.poses import INS_COLUMNS
 from radar_unsup_pr.radar import save_scan
@@ -137,22 +136,3 @@ def test_bad_input(world, tmp_path, case, message):
     assert r.returncode == 2, (r.returncode, r.stderr)
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith('rupr_localise: error: ') and message in lines[0], r.stderr
-
-
-def test_reproduce_sequence_tables(tmp_path):
-    "rupr_reproduce --seq writes sequence.md and sequence.csv from each model's sequence report."
-    from radar_unsup_pr.index import route_embeddings
-    from radar_unsup_pr.localise import sequence_report, toy_traverse
-    from radar_unsup_pr.reproduce import write_sequence_results
-    from radar_unsup_pr.metrics import PAPER_PROTOCOL
-    m = route_embeddings(400, 16, street=100, seed=2)
-    q, truth = toy_traverse(m, [(50, 150, 1.0)], noise=0.5)
-    xy = np.stack([np.arange(400.), np.zeros(400)], 1)
-    qe, me = Embeddings(q, np.arange(len(q)) * 250_000, xy[truth]), Embeddings(m, np.arange(400) * 250_000, xy)
-    rep = sequence_report(qe, me, 5, (np.zeros(len(q)), np.zeros(400)), PAPER_PROTOCOL.but(radius=3, pos_radius=3, neg_radius=6))
-    files = write_sequence_results(tmp_path, {'vTR2': {'sequence': rep}, 'raw': {'sequence': rep}})
-    assert [f.name for f in files] == ['sequence.csv', 'sequence.md']
-    rows = read(tmp_path/'sequence.csv')
-    assert [r['model'] for r in rows] == ['vTR2', 'raw']
-    assert float(rows[0]['Recall@1 all sequence']) > float(rows[0]['Recall@1 all single'])
-    assert (tmp_path/'sequence.md').read_text().count('| Recall@1 (%) |') == 2

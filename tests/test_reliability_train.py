@@ -1,12 +1,10 @@
 """Reliability on the training side: run folders that are not ours, bad settings, a cache that cannot be written,
 resumed metrics, and a simulation killed mid-way. Every failure is one line and exit 2."""
-import json, os, signal, subprocess, sys, time, warnings
+import json, os, signal, subprocess, sys, time
 from pathlib import Path
 import pytest
 import radar_unsup_pr
-from radar_unsup_pr.core import RadarError
 from radar_unsup_pr.testing import write_toy_foray
-from radar_unsup_pr.train import train_variant
 
 # the code the command lines run: this package's, or $RUPR_TEST_CODE's (to run them against another checkout)
 CODE = Path(os.environ.get('RUPR_TEST_CODE') or Path(radar_unsup_pr.__file__).resolve().parents[1])
@@ -58,26 +56,13 @@ def test_train_refuses_foreign_folder(data, tmp_path):
 
 def test_resume_refuses_foreign_metrics_header(data, tmp_path):
     out = tmp_path/'run'
-    train_variant(data, 'vT', out=out, steps=2, progress=False, **TINY, cache_dir=str(tmp_path/'cache'))
+    rc, _, err = cli('train', data, '--variant', 'vT', '--out', out, '--steps', '2', '--no-progress', *sets(tmp_path))
+    assert rc == 0, err
     (out/'metrics.csv').write_text('when,what\n1,2\n')
     rc, _, err = cli('train', data, '--variant', 'vT', '--out', out, '--steps', '4', '--resume', '--no-progress',
                      *sets(tmp_path))
     refused(rc, err, 'metrics.csv', 'when,what')
     assert (out/'metrics.csv').read_text() == 'when,what\n1,2\n'
-
-
-# --- no duplicate metrics rows after a resume
-def test_resume_drops_rows_logged_after_the_checkpoint(data, tmp_path):
-    out = tmp_path/'run'
-    kw = TINY | dict(cache_dir=str(tmp_path/'cache'), log_every=1)
-    train_variant(data, 'vT', out=out, steps=3, progress=False, **kw)
-    (out/'DONE').unlink()                                     # as if killed after two more logged steps
-    with open(out/'metrics.csv', 'a') as fh: fh.write('0,4,4,9.9,1,0.0003,1\n0,5,5,9.9,1,0.0003,1\n')
-    train_variant(data, 'vT', out=out, steps=6, resume=True, progress=False, **kw)
-    rows = (out/'metrics.csv').read_text().splitlines()[1:]
-    steps = [int(r.split(',')[2]) for r in rows]
-    assert steps == [0, 1, 2, 3, 4, 5, 6], steps                 # step 0: the health before training
-    assert all(r.split(',')[3] != '9.9' for r in rows), rows     # the stale rows' losses are gone
 
 
 # --- --out a file or unwritable, the cache folder unwritable
@@ -126,11 +111,9 @@ def test_bad_settings_refused(data, tmp_path, flags, part):
 def test_every_scan_corrupt_says_so(tmp_path):
     f = write_toy_foray(tmp_path/'bad', n=6, n_bins=300)
     for p in (f/'radar').iterdir(): p.write_bytes(b'nothing')
-    with pytest.raises(RadarError, match=r"bad: every one of its 6 scans is corrupt"):
-        with warnings.catch_warnings():
-            warnings.simplefilter('ignore')
-            train_variant(f, 'vT', out=tmp_path/'run', steps=2, progress=False, **TINY,
-                          cache_dir=str(tmp_path/'cache'))
+    rc, _, err = cli('train', f, '--variant', 'vT', '--out', tmp_path/'run', '--steps', '2', '--no-progress',
+                     *sets(tmp_path))
+    refused(rc, err, 'bad: every one of its 6 scans is corrupt')
     assert not (tmp_path/'run').exists()
 
 

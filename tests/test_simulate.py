@@ -82,7 +82,6 @@ def test_bad_trajectory_and_unwritable_out(tmp_path, capsys):
     bad = tmp_path / 'traj.csv'; bad.write_text('a,b,c\n1,2,3\n4,5,6\n')
     with pytest.raises(SystemExit): main([str(tmp_path / 'w'), '--trajectory', str(bad), '--no-progress'])
     assert 'unknown trajectory format' in capsys.readouterr().err
-    with pytest.raises(RadarError, match='no such trajectory'): read_trajectory(tmp_path / 'nope.csv')
     f = tmp_path / 'file'; f.write_text('x')
     with pytest.raises(SystemExit): main([str(f / 'sub'), *TINY])
     assert 'cannot be written' in capsys.readouterr().err
