@@ -658,16 +658,15 @@ def rupr_evaluate(map:Param('the map (database) foray folder (or give --data)', 
         with command_errors('rupr_evaluate'):
             if (checkpoint is None) == (baseline is None): raise RadarError('give --checkpoint or --baseline (one)')
             p = flags_protocol(protocol, radius, pos_radius, neg_radius, exclude_s)
-            ekw = dict(weights=weights, geometry=flags_geometry(cart_width, cart_resolution), batch_size=batch_size,
+            ekw = dict(checkpoint=checkpoint, baseline=baseline, weights=weights,
+                       geometry=flags_geometry(cart_width, cart_resolution), batch_size=batch_size,
                        device=device, cache_dir=cache_dir, progress=not quiet)
             if data is not None or map is None or query is None:
                 if features != 'head' or whiten is not None:
                     raise RadarError("--features and --whiten score one --map and --query, not a protocol's pairs")
-                return report_protocol(p, data, out, protocol, caught, force, checkpoint=checkpoint,
-                                       baseline=baseline, **ekw)
+                return report_protocol(p, data, out, protocol, caught, force, **ekw)
             how = Evaluation(seq, match_precision, figures, features, whiten)
-            res = evaluate_forays(map, query, out, p, how, force, checkpoint=checkpoint,
-                                  baseline=baseline, folder=embeddings, **ekw)
+            res = evaluate_forays(map, query, out, p, how, force, folder=embeddings, **ekw)
     for w in caught: print(f"rupr_evaluate: warning: {w.message}", file=sys.stderr)
     print(evaluation_markdown(res))   # this run's results, whatever another process wrote since
 
