@@ -4,7 +4,7 @@
 
 # %% ../nbs/20_reproduce.ipynb #2352c87d
 from __future__ import annotations
-import csv, hashlib, json, math, os, shutil, sys, time, warnings
+import csv, hashlib, io, json, math, os, shutil, sys, time, warnings, zipfile
 from dataclasses import dataclass, asdict, field, replace
 from pathlib import Path
 import numpy as np
@@ -27,17 +27,19 @@ from .simulate import (is_simulated, DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH, d
                                      world_settings, simulate_world, default_tests, WorldShape)
 
 # %% auto #0
-__all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'LANES', 'SPREAD', 'PAPER', 'PAPER_F_SCORES', 'COMPARED', 'PUBLISHED',
-           'PUBLISH_MARK', 'Split', 'check_split', 'read_split', 'read_manifest', 'write_manifest',
-           'check_experiment_out', 'world_folder', 'default_settings', 'world_is_there', 'world_leftovers',
-           'default_world', 'training_key', 'stale_run', 'train_variants', 'pair_folder', 'score_model_pair',
-           'evaluate_one', 'pair_columns', 'result_row', 'results_rows', 'pct', 'results_markdown', 'recall_markdown',
-           'write_results', 'read_results', 'sequence_row', 'write_sequence_results', 'comparison_markdown',
-           'paper_claims', 'claim_comparisons', 'claim_intervals', 'claim_verdict', 'claims_markdown',
-           'check_experiment', 'experiment_data', 'Experiment', 'evaluate_models', 'pair_rows', 'model_hits',
+__all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'LANES', 'SPREAD', 'PAPER', 'PAPER_F_SCORES', 'COMPARED', 'HITS',
+           'SEED_FILES', 'CLAIM_FIELDS', 'PUBLISHED', 'PUBLISH_MARK', 'Split', 'check_split', 'read_split',
+           'read_manifest', 'write_manifest', 'check_experiment_out', 'world_folder', 'default_settings',
+           'world_is_there', 'world_leftovers', 'default_world', 'training_key', 'stale_run', 'train_variants',
+           'pair_folder', 'score_model_pair', 'evaluate_one', 'pair_columns', 'result_row', 'results_rows', 'pct',
+           'results_markdown', 'recall_markdown', 'write_results', 'read_results', 'sequence_row',
+           'write_sequence_results', 'comparison_markdown', 'paper_claims', 'claim_comparisons', 'claim_intervals',
+           'claim_verdict', 'claims_markdown', 'check_experiment', 'experiment_data', 'Experiment', 'evaluate_models',
+           'pair_rows', 'pair_hits', 'write_npz', 'save_hits', 'load_hits', 'write_hits', 'model_hits',
            'write_rows_csv', 'write_pair_results', 'seed_summary', 'seeds_markdown', 'train_more_seeds',
-           'write_experiment_results', 'write_seed_results', 'publish_results', 'reproduce', 'run_experiment',
-           'rupr_reproduce', 'main']
+           'write_experiment_results', 'write_seed_results', 'seed_folders', 'read_seed_hits', 'seed_rows', 'seed_over',
+           'seed_results_markdown', 'claim_rows', 'read_claims', 'seed_results', 'publish_results', 'reproduce',
+           'run_experiment', 'rupr_reproduce', 'main']
 
 # %% ../nbs/20_reproduce.ipynb #9fe10dde
 @dataclass
@@ -474,7 +476,7 @@ def paper_claims(rows:list,             # results rows (from `results_rows` or `
 
 # %% ../nbs/20_reproduce.ipynb #825a4fd2
 from .uncertainty import (Bootstrap, Interval, paired_difference, bootstrap_pair_difference,
-                                        verdict, claim_sentence)
+                                        bootstrap_seeds, bootstrap_seed_difference, known, verdict, claim_sentence)
 
 # %% ../nbs/20_reproduce.ipynb #a7f24c9f
 def claim_comparisons(baselines=(), # baseline names of the results
@@ -485,13 +487,14 @@ def claim_comparisons(baselines=(), # baseline names of the results
             'vTR2 above every baseline': [('vTR2', b) for b in baselines]}
 
 # %% ../nbs/20_reproduce.ipynb #b778e4bc
-def claim_intervals(hits:dict,                  # {model: (n_q,) hits on the same queries, or [hits of each pair]}
+def claim_intervals(hits:dict,                  # {model: (n_q,) hits, [hits of each pair] or [[hits of each pair] of each seed]}
                     baselines=(),               # which of `hits` are baselines
                     boot:Bootstrap=Bootstrap(), # resamples, level, seed
                    ) -> dict:                   # {claim: {(a, b): Interval of Recall(a) - Recall(b)}}
     "The paired difference behind every comparison of every claim (a claim without its models is left out)."
     def diff(a, b):
         x, y = hits[a], hits[b]
+        if isinstance(x, list) and isinstance(x[0], list): return bootstrap_seed_difference(x, y, boot)
         return bootstrap_pair_difference(x, y, boot) if isinstance(x, list) else paired_difference(x, y, boot)
     return {claim: {(a, b): diff(a, b) for a, b in pairs}
             for claim, pairs in claim_comparisons(baselines).items()
@@ -590,20 +593,71 @@ def pair_rows(results:dict, boot:Bootstrap=Bootstrap()) -> list: # from `evaluat
     return [{'model': name, **pair_row(p['map'], p['query'], p['res'], p['hits'], p['conds'], boot)}
             for name, res in results.items() for p in res['over_pairs']]
 
+# %% ../nbs/20_reproduce.ipynb #12a5e76f
+HITS = 'hits.npz'   # a model's per-query hits and labels on every pair: out/eval/<model>/hits.npz
+
+# %% ../nbs/20_reproduce.ipynb #a039d25c
+def pair_hits(p:dict,          # one entry of `evaluate_one`'s 'over_pairs' (or of `load_hits`)
+              same:bool=False, # only the queries driven the map's way (the others NaN)
+             ) -> np.ndarray:  # (n_q,) 1 hit, 0 miss, NaN left out
+    "A pair's per-query hits at Recall@1, all queries or those driven the map's way."
+    return np.where(p['conds']['direction'] == 'same', p['hits'], np.nan) if same else p['hits']
+
+# %% ../nbs/20_reproduce.ipynb #69fc08b5
+def write_npz(path:Path, arrays:dict) -> Path: # the file; {name: array} (no objects)
+    "Arrays as a compressed .npz, written atomically: the same arrays give the same bytes (no time stamps)."
+    def write(tmp):
+        with zipfile.ZipFile(tmp, 'w') as z:
+            for k, a in arrays.items():
+                buf = io.BytesIO()
+                np.lib.format.write_array(buf, np.asanyarray(a), allow_pickle=False)
+                z.writestr(zipfile.ZipInfo(f'{k}.npy', (1980, 1, 1, 0, 0, 0)), buf.getvalue(), zipfile.ZIP_DEFLATED)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return write_atomic(path, write)
+
+# %% ../nbs/20_reproduce.ipynb #30587ce9
+def save_hits(path:Path,   # where (`out/eval/<model>/hits.npz`)
+              pairs:list,  # `evaluate_one`'s 'over_pairs': map, query, hits, conds of each pair
+             ) -> Path:
+    "Every pair's per-query hits at Recall@1 and their labels (direction, lane, gap) in one .npz."
+    start = np.cumsum([0] + [len(p['hits']) for p in pairs])
+    conds = {f'cond_{k}': np.concatenate([p['conds'][k] for p in pairs]) for k in pairs[0]['conds']}
+    return write_npz(path, dict(map=np.array([p['map'] for p in pairs]), query=np.array([p['query'] for p in pairs]),
+                                start=start, hits=np.concatenate([p['hits'] for p in pairs]).astype(np.float32),
+                                **conds))
+
+# %% ../nbs/20_reproduce.ipynb #34b15650
+def load_hits(path:str|Path) -> list: # [dict(map, query, hits, conds)], as `evaluate_one`'s 'over_pairs'
+    "The pairs' hits and labels that `save_hits` wrote."
+    path = Path(path)
+    if not path.is_file(): raise RadarError(f"{path}: no such hits file")
+    try:
+        with np.load(path, allow_pickle=False) as z: d = {k: z[k] for k in z.files}
+        s, keys = d['start'], [k for k in d if k.startswith('cond_')]
+        return [dict(map=str(m), query=str(q), hits=d['hits'][a:b].astype(np.float64),
+                     conds={k[5:]: d[k][a:b] for k in keys}) for m, q, a, b in zip(d['map'], d['query'], s[:-1], s[1:])]
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile) as e:
+        raise RadarError(f"{path}: not a hits file of rupr_reproduce ({e})") from None
+
+# %% ../nbs/20_reproduce.ipynb #de3004de
+def write_hits(out:Path, results:dict) -> list: # the experiment folder; from `evaluate_models`
+    "Each model's `HITS` in `out/eval/<model>`: what the tables over pairs and seeds are recomputed from."
+    return [save_hits(out/'eval'/name/HITS, res['over_pairs']) for name, res in results.items()]
+
 # %% ../nbs/20_reproduce.ipynb #d3af5736
 def model_hits(results:dict, # from `evaluate_models`
                same:bool=False, # only the queries driven the map's way (the others NaN)
               ) -> dict:     # {model: [(n_q,) hits of each pair]} (one pair: its hits)
     "Each model's per-query hits at Recall@1, pair by pair, for the paired differences of the claims."
-    pick = lambda p: np.where(p['conds']['direction'] == 'same', p['hits'], np.nan) if same else p['hits']
-    hits = {n: [pick(p) for p in r['over_pairs']] for n, r in results.items()}
+    hits = {n: [pair_hits(p, same) for p in r['over_pairs']] for n, r in results.items()}
     return {n: h if len(h) > 1 else h[0] for n, h in hits.items()}
 
 # %% ../nbs/20_reproduce.ipynb #716ddd14
-def write_rows_csv(path:Path, rows:list): # the file; dicts with the same keys
-    "`rows` as CSV, the first row's keys the header."
+def write_rows_csv(path:Path, rows:list, # the file; dicts with the same keys
+                   fields=None):         # the header (default: the first row's keys; needed when `rows` is empty)
+    "`rows` as CSV."
     with open(path, 'w', newline='') as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w = csv.DictWriter(f, fieldnames=list(fields or rows[0]))
         w.writeheader()
         w.writerows(rows)
 
@@ -655,20 +709,22 @@ def train_more_seeds(train_forays:list, out:Path, # training foray folders; the 
                      seeds,                       # which seeds besides the experiment's own
                      forays:dict, pairs:list,     # {name: Foray}; the pairs scored, the named first
                     ) -> dict:                    # {seed: the variants' results rows}
-    "The variants trained and scored again on each of `seeds`, each seed in `out/seeds/seed<S>`."
+    "The variants trained and scored again on each of `seeds`, each seed in `out/seeds/seed<S>` (with its hits)."
     rows, only = {}, replace(ex, baselines=[], seq=None)
     for s in seeds:
         sub = out/'seeds'/f'seed{s}'
         sub.mkdir(parents=True, exist_ok=True)
         runs = train_variants(train_forays, sub, ex.profile, ex.variants, ex.progress, **{**ex.overrides, 'seed': s})
-        rows[s] = results_rows(evaluate_models(runs, forays, pairs, sub, only))
+        results = evaluate_models(runs, forays, pairs, sub, only)
+        write_hits(sub, results)
+        rows[s] = results_rows(results)
     return rows
 
 # %% ../nbs/20_reproduce.ipynb #eca52243
 def write_experiment_results(out:Path, results:dict, # the experiment folder; from `evaluate_models`
                              ex:Experiment, data:Path, s:Split, # its settings, data folder and split
                             ) -> tuple:      # (the results rows, world.json's settings or None)
-    "results.csv/md (the median over pairs), pairs.csv/md, claims.md, the sequences, the named pair's bar charts."
+    "results.csv/md (the median over pairs), pairs.csv/md, claims.md, the hits, the sequences, the bar charts."
     rows = results_rows(results)
     meta = json.loads((data/'world.json').read_text()) if (data/'world.json').is_file() else None
     where = f"synthetic world, seed {meta.get('seed')}" if meta else data.name
@@ -676,6 +732,7 @@ def write_experiment_results(out:Path, results:dict, # the experiment folder; fr
             f"every ordered pair of {', '.join(s.test)} ({len(s.pairs)} pairs)")
     write_results(out, rows, f"{what} ({where}, {ex.profile} profile)", ex.protocol)
     write_pair_results(out, results, ex.baselines)
+    write_hits(out, results)
     if ex.seq: write_sequence_results(out, results)
     table = {v: results[v] for v in ex.variants}
     if table: write_bar_charts(table, out)
@@ -691,9 +748,121 @@ def write_seed_results(out:Path, rows:list) -> list: # the experiment folder; `s
     (out/'seeds.md').write_text(seeds_markdown(rows))
     return [out/'seeds.csv', out/'seeds.md']
 
+# %% ../nbs/20_reproduce.ipynb #8baa4945
+SEED_FILES = ('seeds-results.csv', 'seeds-results.md', 'seeds-claims.csv', 'seeds-claims.md')  # `seed_results`
+CLAIM_FIELDS = ('figure', 'claim', 'verdict', 'a', 'b', 'estimate', 'lo', 'hi', 'level', 'n')  # of seeds-claims.csv
+
+# %% ../nbs/20_reproduce.ipynb #574e40c0
+def seed_folders(out:Path) -> dict: # {training seed: its folder}, the experiment's own first
+    "Where each training seed's evaluation is: `out` for the experiment's own seed, `out/seeds/seed<S>` for the others."
+    p = out/'experiment.json'
+    if not p.is_file(): raise RadarError(f"{out}: not a finished experiment (no experiment.json)")
+    ex = json.loads(p.read_text())
+    s0 = ex.get('overrides', {}).get('seed', 0)
+    return {s0: out, **{s: out/'seeds'/f'seed{s}' for s in range(s0 + 1, s0 + ex.get('train_seeds', 1))}}
+
+# %% ../nbs/20_reproduce.ipynb #ec08d0af
+def read_seed_hits(out:Path,        # a finished experiment (or its published folder)
+                   same:bool=False, # only the queries driven the map's way (the others NaN)
+                  ) -> dict:        # {model: [[(n_q,) hits of each pair] of each training seed]}
+    "Every model's saved hits (`HITS`), variants from every training seed, baselines from the experiment's own."
+    folders = seed_folders(out)
+    ex = json.loads((out/'experiment.json').read_text())
+    names = [*ex.get('variants', []), *ex.get('baselines', [])]
+    gone = [n for n in names if not (out/'eval'/n/HITS).is_file()]
+    if gone: raise RadarError(f"{out}: no eval/<model>/{HITS} for {', '.join(gone)} (rerun rupr_reproduce on it: "
+                              "it reuses the runs and embeddings and writes them)")
+    own = {n: load_hits(out/'eval'/n/HITS) for n in names}
+    key = lambda ps: [(p['map'], p['query']) for p in ps]
+    hits = {n: [[pair_hits(p, same) for p in ps]] for n, ps in own.items()}
+    for s, f in list(folders.items())[1:]:
+        for n in ex.get('variants', []):
+            ps = load_hits(f/'eval'/n/HITS)
+            if key(ps) != key(own[n]): raise RadarError(f"{f/'eval'/n/HITS}: other pairs than {out/'eval'/n/HITS}")
+            hits[n].append([pair_hits(p, same) for p in ps])
+    return hits
+
+# %% ../nbs/20_reproduce.ipynb #a9a8784b
+def seed_rows(hits:dict, same:dict, # `read_seed_hits` of all queries, and of those driven the map's way
+              boot:Bootstrap=Bootstrap()) -> list: # one row per model
+    "Each model's median over (seed, pair) cells of Recall@1, with its interval, its lowest and highest cell."
+    rows = []
+    for n, h in hits.items():
+        row = dict(model=n, kind='variant' if n in VARIANTS else 'baseline', seeds=len(h), pairs=len(h[0]))
+        for c, hh in (('Recall@1', h), ('Recall@1 same direction', same[n])):
+            iv = bootstrap_seeds(hh, boot)
+            row.update({c: iv.estimate, f'{c} lo': iv.lo, f'{c} hi': iv.hi})
+        cells = [known(x).mean() for s in h for x in s]
+        row.update({'Recall@1 min': min(cells), 'Recall@1 max': max(cells)})
+        rows.append(row)
+    return rows
+
+# %% ../nbs/20_reproduce.ipynb #1dd5761c
+def seed_over(seeds:int) -> str: # the most training seeds of a model
+    "What the intervals over seeds resample, as `uncertainty.claim_sentence` names it."
+    return 'pairs' if seeds < 2 else f'pairs and {seeds} training seeds'
+
+# %% ../nbs/20_reproduce.ipynb #f6d42c7b
+def seed_results_markdown(rows:list, title:str='') -> str: # `seed_rows` (or `read_results` of seeds-results.csv)
+    "The table over training seeds: Recall@1 with its 95 % interval and its range over cells, all and same direction."
+    lines = ['| model | seeds | Recall@1 | 95 % interval | lowest to highest (seed, pair) | same direction | '
+             '95 % interval |', '|' + '---|' * 7]
+    iv = lambda r, c: f"{pct(r[c + ' lo'])} to {pct(r[c + ' hi'])}"
+    for r in rows:
+        lines.append(f"| {r['model']} | {int(r['seeds'])} | {pct(r['Recall@1'])} | {iv(r, 'Recall@1')} | "
+                     f"{pct(r['Recall@1 min'])} to {pct(r['Recall@1 max'])} | {pct(r['Recall@1 same direction'])} | "
+                     f"{iv(r, 'Recall@1 same direction')} |")
+    n, s = int(rows[0]['pairs']), int(max(r['seeds'] for r in rows))
+    note = (f"\nRecall@1 in %: the median over {s} training seeds x {n} ordered map/query pairs (baselines: one seed "
+            "x the pairs); the 95 % interval resamples the seeds, then the pairs, then the queries "
+            "(`uncertainty.bootstrap_seeds`).\n")
+    return (f"## {title}\n\n" if title else '') + '\n'.join(lines) + '\n' + note
+
+# %% ../nbs/20_reproduce.ipynb #d4c5bfd4
+def claim_rows(claims:dict) -> list: # {figure: `claim_intervals`}
+    "The claims as rows: figure, claim, its verdict, and each difference it rests on with its interval."
+    return [dict(figure=what, claim=claim, verdict=claim_verdict(ivs), a=a, b=b, **iv.as_dict())
+            for what, cs in claims.items() for claim, ivs in cs.items() for (a, b), iv in ivs.items()]
+
+# %% ../nbs/20_reproduce.ipynb #3d598c75
+def read_claims(path:str|Path) -> dict: # {figure: {claim: {(a, b): Interval}}}, as `claim_intervals` per figure
+    "The claims a `seeds-claims.csv` holds, for `claims_markdown`."
+    path = Path(path)
+    if not path.is_file(): raise RadarError(f"{path}: no such claims file")
+    out = {}
+    with open(path, newline='') as f:
+        for r in csv.DictReader(f):
+            iv = Interval(*(float(r[k]) for k in ('estimate', 'lo', 'hi', 'level')), int(r['n']))
+            out.setdefault(r['figure'], {}).setdefault(r['claim'], {})[(r['a'], r['b'])] = iv
+    return out
+
+# %% ../nbs/20_reproduce.ipynb #9bce400b
+def seed_results(out:str|Path,              # a finished experiment (or its published folder), its hits saved
+                 dest:str|Path|None=None,   # where the files go (default: `out`)
+                 boot:Bootstrap=Bootstrap(), # resamples, level, seed
+                ) -> list:                  # `seed_rows`
+    "The table and the claims over training seeds (`SEED_FILES`), from the saved hits: nothing is embedded again."
+    out = Path(out)
+    dest = out if dest is None else Path(dest)
+    hits, same = read_seed_hits(out), read_seed_hits(out, True)
+    rows = seed_rows(hits, same, boot)
+    base = [r['model'] for r in rows if r['kind'] == 'baseline']
+    claims = {what: claim_intervals(h, base, boot) for what, h in (('Recall@1', hits), ('Recall@1 same direction', same))}
+    ex = json.loads((out/'experiment.json').read_text())
+    where = f"synthetic world, seed {ex['world_seed']}" if 'world_seed' in ex else Path(ex.get('data', out)).name
+    title = f"Recall@1 over training seeds and pairs ({where}, {ex.get('profile', '')} profile)"
+    over = seed_over(max(r['seeds'] for r in rows))
+    dest.mkdir(parents=True, exist_ok=True)
+    write_atomic(dest/SEED_FILES[0], lambda tmp: write_rows_csv(tmp, rows))
+    write_atomic(dest/SEED_FILES[1], lambda tmp: tmp.write_text(seed_results_markdown(rows, title)))
+    write_atomic(dest/SEED_FILES[2], lambda tmp: write_rows_csv(tmp, claim_rows(claims), CLAIM_FIELDS))
+    write_atomic(dest/SEED_FILES[3], lambda tmp: tmp.write_text(''.join(claims_markdown(c, w, over)
+                                                                        for w, c in claims.items())))
+    return rows
+
 # %% ../nbs/20_reproduce.ipynb #72c8faf6
-PUBLISHED = ('*.csv', '*.md', '*.png', '*.pdf', 'experiment.json', 'eval/**/metrics.*', 'eval/**/*.png',
-             'eval/**/*.pdf', 'seeds/*/*.csv', 'seeds/*/*.md', 'seeds/*/eval/**/metrics.*')   # what `publish_results` copies
+PUBLISHED = ('*.csv', '*.md', '*.png', '*.pdf', 'experiment.json', 'eval/**/metrics.*', 'eval/**/*.png', 'eval/**/*.pdf',
+             f'eval/*/{HITS}', 'seeds/*/*.csv', 'seeds/*/*.md', 'seeds/*/eval/**/metrics.*', f'seeds/*/eval/*/{HITS}')
 PUBLISH_MARK = '.rupr_published'   # marks a folder it wrote (only such a folder is replaced)
 
 # %% ../nbs/20_reproduce.ipynb #bb0d112a
@@ -766,7 +935,7 @@ def run_experiment(out:Path, m:dict, # the checked, locked experiment folder; it
     phases['evaluate'] = time.time() - t0 - sum(phases.values())
     rows, meta = write_experiment_results(out, results, ex, data, s)
     if ex.train_seeds > 1:
-        write_manifest(out, m, 'seeds', 'seeds.csv', 'seeds.md')
+        write_manifest(out, m, 'seeds', 'seeds.csv', 'seeds.md', *SEED_FILES)
         s0 = ex.overrides.get('seed', 0)
         more = train_more_seeds([data/n for n in s.train], out, ex, range(s0 + 1, s0 + ex.train_seeds), forays,
                                 s.pairs)
@@ -778,6 +947,7 @@ def run_experiment(out:Path, m:dict, # the checked, locked experiment folder; it
                       **({'train_seeds': ex.train_seeds} if ex.train_seeds > 1 else {}),
                       seconds=round(time.time() - t0, 1), phase_seconds={k: round(v, 1) for k, v in phases.items()})
     (out/'experiment.json').write_text(json.dumps(experiment, indent=1))
+    if ex.train_seeds > 1: seed_results(out)         # from the hits and experiment.json just written
     return rows
 
 # %% ../nbs/20_reproduce.ipynb #531451cd
@@ -815,6 +985,7 @@ def rupr_reproduce(data:str=None,    # folder of forays (default: the built-in w
     out = Path(out)
     print('\n' + (out/'results.md').read_text())
     if seq: print((out/'sequence.md').read_text())
+    if train_seeds > 1: print((out/SEED_FILES[1]).read_text() + '\n' + (out/SEED_FILES[3]).read_text())
     figures = [p for p in (out/'ball-search.png', out/'db-cand.png', out/'eval'/'vTR2'/'matrices.png') if p.is_file()]
     tables = [p for p in (out/'ball-search.csv', out/'db-cand.csv') if p.is_file()]
     print(f"results: {out/'results.csv'}, {out/'results.md'}\nfigures: {', '.join(map(str, figures)) or 'none'}"

@@ -12,7 +12,8 @@ from .metrics import nearest_true_rank
 # %% auto #0
 __all__ = ['query_hits', 'Bootstrap', 'Interval', 'percentile_interval', 'known', 'recall_draws', 'bootstrap_recall', 'coverage',
            'paired', 'difference_draws', 'paired_difference', 'verdict', 'resample_pairs', 'bootstrap_pairs',
-           'bootstrap_pair_difference', 'claim_sentence', 'recall_by_label']
+           'bootstrap_pair_difference', 'resample_seeds_pairs', 'seed_grid', 'bootstrap_seeds',
+           'bootstrap_seed_difference', 'claim_sentence', 'recall_by_label']
 
 # %% ../nbs/15b_uncertainty.ipynb #1dab0256
 def query_hits(rank:np.ndarray, # (n_q,) from `metrics.nearest_true_rank`: -1 where no true place
@@ -159,6 +160,49 @@ def bootstrap_pair_difference(a:list, b:list,          # [(n_q,) hits of each pa
     draws = np.stack([difference_draws(x, y, boot, rng) for x, y in zip(a, b)])
     est = stat(np.array([np.subtract(*(v.mean() for v in paired(x, y))) for x, y in zip(a, b)]))
     return percentile_interval(resample_pairs(draws, rng, stat), est, boot, len(a))
+
+# %% ../nbs/15b_uncertainty.ipynb #72de9b83
+def resample_seeds_pairs(draws:np.ndarray, # (S, P, n_boot) each (seed, pair) cell's resampled statistic
+                         rng, stat=np.median) -> np.ndarray: # (n_boot,) the statistic over the cells drawn
+    "Seeds drawn with replacement, then pairs (the same for every seed drawn), each resample taking its cells' draws."
+    S, P, B = draws.shape
+    s, p = rng.integers(0, S, (B, S)), rng.integers(0, P, (B, P))
+    cells = draws[s[:, :, None], p[:, None, :], np.arange(B)[:, None, None]]   # (B, S, P)
+    return stat(cells.reshape(B, S * P), axis=1)
+
+# %% ../nbs/15b_uncertainty.ipynb #4ca2c5c5
+def seed_grid(hits:list, # [[(n_q,) hits of each pair] of each training seed]
+              name:str='hits') -> tuple: # (seeds, pairs)
+    "The shape of hits over seeds and pairs: every seed must have the same, non-zero number of pairs."
+    if not len(hits) or not all(isinstance(s, (list, tuple)) and len(s) for s in hits):
+        raise RadarError(f"{name}: a list of training seeds, each a non-empty list of pairs' hits")
+    if len({len(s) for s in hits}) > 1: raise RadarError(f"{name}: seeds have {sorted({len(s) for s in hits})} pairs")
+    return len(hits), len(hits[0])
+
+# %% ../nbs/15b_uncertainty.ipynb #44189162
+def bootstrap_seeds(hits:list,                  # [[(n_q,) hits of each pair] of each training seed]
+                    boot:Bootstrap=Bootstrap(), # resamples, level, seed
+                    stat=np.median,             # over the (seed, pair) cells
+                   ) -> Interval:               # n: the number of pairs
+    "The median over seeds and pairs of Recall@N, resampling seeds, then pairs, then the queries within each."
+    S, P = seed_grid(hits)
+    rng = boot.rng
+    draws = np.stack([np.stack([recall_draws(h, boot, rng) for h in seed]) for seed in hits])
+    est = stat(np.array([known(h).mean() for seed in hits for h in seed]))
+    return percentile_interval(resample_seeds_pairs(draws, rng, stat), est, boot, P)
+
+# %% ../nbs/15b_uncertainty.ipynb #0db80b9e
+def bootstrap_seed_difference(a:list, b:list,     # [[(n_q,) hits of each pair] of each seed]: two models, same pairs
+                              boot:Bootstrap=Bootstrap(), stat=np.median) -> Interval: # n: the number of pairs
+    "The median over seeds and pairs of Recall(a) - Recall(b); a model of one seed (a baseline) pairs with every seed."
+    (sa, pa), (sb, pb) = seed_grid(a, 'a'), seed_grid(b, 'b')
+    S = max(sa, sb)
+    if pa != pb or {sa, sb} - {1, S}: raise RadarError(f"paired seeds: {sa} x {pa} and {sb} x {pb} (seeds x pairs)")
+    a, b = (a * S if sa == 1 else a), (b * S if sb == 1 else b)
+    rng = boot.rng
+    draws = np.stack([np.stack([difference_draws(x, y, boot, rng) for x, y in zip(u, v)]) for u, v in zip(a, b)])
+    est = stat(np.array([np.subtract(*(h.mean() for h in paired(x, y))) for u, v in zip(a, b) for x, y in zip(u, v)]))
+    return percentile_interval(resample_seeds_pairs(draws, rng, stat), est, boot, pa)
 
 # %% ../nbs/15b_uncertainty.ipynb #e9e1aec7
 def claim_sentence(claim:str,     # what is claimed, e.g. 'vTR2 above vT (Recall@1)'

@@ -106,7 +106,15 @@ def test_train_seeds_and_publish(world, tmp_path):
     names = {str(p.relative_to(pub)) for p in pub.rglob('*') if p.is_file()}
     assert {'results.csv', 'seeds.csv', 'seeds.md', 'claims.md', 'pairs.csv', 'experiment.json',
             'eval/vR/metrics.json', 'seeds/seed1/eval/vR/metrics.json'} <= names, names
-    assert not any(n.startswith(('runs/', 'world', 'cache/', 'embeddings/')) or n.endswith(('.npz', '.pt')) for n in names)
+    assert {'seeds-results.csv', 'seeds-results.md', 'seeds-claims.csv', 'seeds-claims.md', 'eval/vR/hits.npz',
+            'eval/ring_key/hits.npz', 'seeds/seed1/eval/vR/hits.npz'} <= names, names
+    assert not any(n.startswith(('runs/', 'world', 'cache/', 'embeddings/')) or n.endswith('.pt')
+                   or n.endswith('.npz') and not n.endswith('/hits.npz') for n in names)
+    table = (pub/'seeds-results.csv').read_text()                 # recomputed from the published hits alone
+    from radar_unsup_pr.reproduce import seed_results
+    seed_results(pub, tmp_path/'again')
+    assert (tmp_path/'again'/'seeds-results.csv').read_text() == table
+    assert [r.split(',')[:3] for r in table.splitlines()[1:]] == [['vR', 'variant', '2'], ['ring_key', 'baseline', '1']]
     r = run('--data', world, '--out', tmp_path/'x', '--variants', 'vR', '--baselines', 'ring_key', '--steps', '2',
             '--epochs', '1', '--publish', tmp_path/'exp', '--quiet')
     assert r.returncode == 2 and 'not a published experiment' in r.stderr
