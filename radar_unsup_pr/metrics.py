@@ -7,19 +7,19 @@ from __future__ import annotations
 from dataclasses import dataclass, asdict, fields, replace
 from pathlib import Path
 from typing import Callable, Iterator
-import json, math, warnings
+import hashlib, json, math, warnings
 import numpy as np
 from fastcore.basics import patch
 from fastcore.meta import delegates
 from .core import RadarError
 
 # %% auto #0
-__all__ = ['PAPER_PROTOCOL', 'LOOP_CLOSURE_S', 'MAX_PAIRS', 'NUMERIC_KEYS', 'UndefinedRecallWarning', 'l2_normalise',
-           'check_array', 'check_radius', 'check_radii', 'Protocol', 'PairSet', 'exclusion', 'check_pairs',
-           'embedding_distances', 'pair_blocks', 'block_ranks', 'nearest_true_rank', 'Recalls', 'recalls_from_ranks',
-           'recall_at_n', 'ThresholdCounter', 'PRCurve', 'positive_distances', 'negative_counts', 'scan_pairs',
-           'pr_curve', 'recall_at_precision', 'f_scores', 'place_metrics', 'jsonable', 'numeric_keys', 'save_metrics',
-           'load_metrics']
+__all__ = ['PAPER_PROTOCOL', 'LOOP_CLOSURE_S', 'MAX_PAIRS', 'DISTANCES_KEPT', 'RECENT_DISTANCES', 'NUMERIC_KEYS',
+           'UndefinedRecallWarning', 'l2_normalise', 'check_array', 'check_radius', 'check_radii', 'Protocol',
+           'PairSet', 'exclusion', 'check_pairs', 'embedding_distances', 'block_distances', 'pair_blocks',
+           'block_ranks', 'nearest_true_rank', 'Recalls', 'recalls_from_ranks', 'recall_at_n', 'ThresholdCounter',
+           'PRCurve', 'positive_distances', 'negative_counts', 'scan_pairs', 'pr_curve', 'recall_at_precision',
+           'f_scores', 'place_metrics', 'jsonable', 'numeric_keys', 'save_metrics', 'load_metrics']
 
 # %% ../nbs/15_metrics.ipynb #e8e4bc7e
 class UndefinedRecallWarning(UserWarning):
@@ -191,6 +191,23 @@ def embedding_distances(q:np.ndarray,  # (n, d) L2-normalised
     np.maximum(d, 0, out=d)
     return np.sqrt(d, out=d).astype(np.float32)
 
+# %% ../nbs/15_metrics.ipynb #0414b152
+DISTANCES_KEPT = 2     # the last whole-pair distance matrices `block_distances` keeps
+RECENT_DISTANCES = []  # [(key, distance function, distances)], the newest first
+
+def block_distances(dist:Callable,   # (q, db) -> (n, m) distances: `embedding_distances` or a baseline's metric
+                    q:np.ndarray, db:np.ndarray, # the rows and the map
+                   ) -> np.ndarray:  # (n, m) float32, a copy of its own (callers write into it)
+    "`dist(q, db)` as float32, computed once for the same rows and map (by content) while it is among the last kept."
+    if q.dtype == object or db.dtype == object: return np.asarray(dist(q, db), np.float32)
+    digest = lambda a: hashlib.blake2b(np.ascontiguousarray(a).data, digest_size=16).digest()
+    key = (id(dist), q.dtype.str, q.shape, db.dtype.str, db.shape, digest(q), digest(db))
+    for k, _, d in RECENT_DISTANCES:
+        if k == key: return d.copy()
+    d = np.asarray(dist(q, db), np.float32)
+    RECENT_DISTANCES[:] = [(key, dist, d.copy()), *RECENT_DISTANCES][:DISTANCES_KEPT]
+    return d
+
 # %% ../nbs/15_metrics.ipynb #fbd361c4
 def pair_blocks(ps:PairSet,              # from `check_pairs`
                 max_pairs:int=MAX_PAIRS, # pairs per block
@@ -201,7 +218,7 @@ def pair_blocks(ps:PairSet,              # from `check_pairs`
     dist = ps.metric or embedding_distances
     for i in range(0, len(ps.q), step):
         sl = slice(i, min(i + step, len(ps.q)))
-        d = np.asarray(dist(ps.q[sl], ps.db), np.float32)
+        d = block_distances(dist, ps.q, ps.db) if len(ps.q) <= step else np.asarray(dist(ps.q[sl], ps.db), np.float32)
         dx = ps.q_xy[sl, None, 0] - ps.db_xy[None, :, 0]
         dy = ps.q_xy[sl, None, 1] - ps.db_xy[None, :, 1]
         dx *= dx
