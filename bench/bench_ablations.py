@@ -143,8 +143,8 @@ def baseline_rows(names:list, world:Path, label:str, split, work:Path) -> list:
     rows = []
     for b in names:
         t = time.perf_counter()
-        res = evaluate_one(b, mf, qf, work/'baselines', baseline=b, geometry=PROFILES['quick'].geometry,
-                           progress=False, cache_dir=str(work/'cache'))
+        res = evaluate_one(b, {split.map: mf, split.query: qf}, [(split.map, split.query)], work/'baselines',
+                           baseline=b, geometry=PROFILES['quick'].geometry, progress=False, cache_dir=str(work/'cache'))
         d = res['recall_at_1_by_direction']
         rows.append(dict(world=str(world), world_label=label, name=f'baseline {b}', variant='', change=f'baseline {b}', settings='{}',
                          train_forays=0, steps=0, threads=0, train_s=round(time.perf_counter() - t, 1),
