@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.train import train_variant, make_config, build_caches, PROFILES
-from radar_unsup_pr.embed import embed_foray
+from radar_unsup_pr.embed import embed_foray, EmbedRun
 from radar_unsup_pr.metrics import recall_at_n, PAPER_PROTOCOL
 from radar_unsup_pr.loss import effective_rank, mean_cosine
 from radar_unsup_pr.reproduce import read_split, evaluate_one
@@ -125,8 +125,8 @@ def run_config(name:str, world:Path, label:str, split, work:Path, threads:int, s
     wall = time.perf_counter() - t
     m = list(csv.DictReader(open(run/'metrics.csv')))
     mf, qf = Foray(world/split.map), Foray(world/split.query)
-    emb = lambda f: embed_foray(run, f, out=run/'emb'/f'{f.name}.npz', cache_dir=kw['cache_dir'], progress=False,
-                                strict=True)
+    quiet = EmbedRun(cache_dir=kw['cache_dir'], progress=False)
+    emb = lambda f: embed_foray(run, f, out=run/'emb'/f'{f.name}.npz', run=quiet, strict=True)
     last = m[-1]
     row = dict(world=str(world), world_label=label, name=name, variant=variant, change=change, settings=json.dumps(over | (
         {'epochs': epochs} if epochs != OLD_EPOCHS else {})), train_forays=len(train), steps=r['global_step'], threads=threads,
@@ -144,7 +144,8 @@ def baseline_rows(names:list, world:Path, label:str, split, work:Path) -> list:
     for b in names:
         t = time.perf_counter()
         res = evaluate_one(b, {split.map: mf, split.query: qf}, [(split.map, split.query)], work/'baselines',
-                           baseline=b, geometry=PROFILES['quick'].geometry, progress=False, cache_dir=str(work/'cache'))
+                           baseline=b, geometry=PROFILES['quick'].geometry,
+                           run=EmbedRun(cache_dir=str(work/'cache'), progress=False))
         d = res['recall_at_1_by_direction']
         rows.append(dict(world=str(world), world_label=label, name=f'baseline {b}', variant='', change=f'baseline {b}', settings='{}',
                          train_forays=0, steps=0, threads=0, train_s=round(time.perf_counter() - t, 1),

@@ -18,6 +18,7 @@ from radar_unsup_pr.drive import DriveConfig
 from radar_unsup_pr.simulate import WorldShape, plan_world, render_forays
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.baselines import foray_descriptors, baseline_metric
+from radar_unsup_pr.embed import EmbedRun
 from radar_unsup_pr.metrics import recall_at_n, PAPER_PROTOCOL
 from radar_unsup_pr.evaluate import recall_by_direction
 
@@ -87,7 +88,7 @@ def render_map_query(out, wcfg, scfg, dcfg, seed):
 
 def score(m, q, name, cache_dir):
     "Recall@1 at 25 m of baseline `name`: all, same direction, reversed, and the same-direction count."
-    kw = dict(cache_dir=cache_dir, progress=False, map_foray=m)
+    kw = dict(run=EmbedRun(cache_dir=cache_dir, progress=False), map_foray=m)
     db, qq = foray_descriptors(name, m, **kw), foray_descriptors(name, q, **kw)
     metric = baseline_metric(name)
     with warnings.catch_warnings():

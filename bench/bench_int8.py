@@ -19,7 +19,7 @@ from radar_unsup_pr.core import shared_data
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.radar import load_scan
 from radar_unsup_pr.model import load_encoder
-from radar_unsup_pr.embed import scan_images, embed_foray
+from radar_unsup_pr.embed import scan_images, embed_foray, EmbedRun
 from radar_unsup_pr.export import (random_run, export_run, export_int8, export_onnx, export_metadata, quantize_onnx,
                                    calibration_images, ExportedEncoder, embedding_cosines)
 from radar_unsup_pr.localise import place_summary
@@ -112,7 +112,7 @@ def cosines(run, f32, i8, scans):
 def recall(f32, i8, world, cache):
     out = {}
     for name, f in (('float32', f32), ('int8', i8)):
-        q, m = (embed_foray(f, Foray(Path(world)/n), cache_dir=cache, progress=False) for n in ('query', 'map'))
+        q, m = (embed_foray(f, Foray(Path(world)/n), run=EmbedRun(cache_dir=cache, progress=False)) for n in ('query', 'map'))
         out[name] = place_summary(q.emb, m.emb, q.xy, m.xy)['recall_at_1']
     return out
 

@@ -16,6 +16,7 @@ import numpy as np
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.model import load_encoder
 from radar_unsup_pr.evaluate import foray_embeddings
+from radar_unsup_pr.embed import EmbedRun
 from radar_unsup_pr.conditions import lateral_offsets
 from radar_unsup_pr.uncertainty import Bootstrap, bootstrap_recall, paired_difference, verdict
 from radar_unsup_pr.scaling import save_record
@@ -36,8 +37,8 @@ def model_embeddings(spec, mp, qp, work, cache_dir, geometry):
             enc.turns = int(turns)
             kw = dict(checkpoint=enc, geometry=g, folder=Path(work)/name)
         else: kw = dict(checkpoint=run, folder=Path(work)/name)
-    return (foray_embeddings(qp, cache_dir=cache_dir, progress=False, **kw),
-            foray_embeddings(mp, cache_dir=cache_dir, progress=False, **kw))
+    run = EmbedRun(cache_dir=cache_dir, progress=False)
+    return foray_embeddings(qp, run=run, **kw), foray_embeddings(mp, run=run, **kw)
 
 def by_offset(h, off, mask, boot):
     "{bin: Recall@1 interval dict or None} of the queries of `mask` in each |offset| bin."

@@ -8,6 +8,7 @@ import numpy as np
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.embed import encoder_features, whiten_to_map
 from radar_unsup_pr.evaluate import foray_embeddings
+from radar_unsup_pr.embed import EmbedRun
 from radar_unsup_pr.metrics import check_pairs, nearest_true_rank, PAPER_PROTOCOL
 from radar_unsup_pr.localise import travel_directions
 from radar_unsup_pr.loss import effective_rank
@@ -26,7 +27,8 @@ def representations(mp, qp, checkpoint, folder, dims, device='cpu', cache_dir=No
     "{name: (query, map) embeddings} for the head and the trunk, as they are and whitened to each of `dims`."
     out = {}
     for features in ('head', 'trunk'):
-        kw = dict(checkpoint=encoder_features(checkpoint, features, device), device=device, progress=False, cache_dir=cache_dir,
+        kw = dict(checkpoint=encoder_features(checkpoint, features, device),
+                  run=EmbedRun(device=device, cache_dir=cache_dir, progress=False),
                   folder=Path(folder) / ('' if features == 'head' else features))
         db, q = foray_embeddings(mp, **kw), foray_embeddings(qp, **kw)
         out[features] = (q, db)

@@ -19,6 +19,7 @@ from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.scaling import ScalingPoint, scaling_grid, size_geometry, save_record, read_records
 from radar_unsup_pr.train import train_variant
 from radar_unsup_pr.evaluate import foray_embeddings, direction_masks
+from radar_unsup_pr.embed import EmbedRun
 from radar_unsup_pr.protocols import apply_protocol, scoring, embedding_hits
 from radar_unsup_pr.metrics import PAPER_PROTOCOL
 from radar_unsup_pr.uncertainty import Bootstrap, bootstrap_pairs
@@ -75,8 +76,8 @@ def score(pairs, folder, **kw):
     recs = []
     for m, q in pairs:
         mp, qp = Foray(m), Foray(q)
-        db = foray_embeddings(mp, map_foray=mp, folder=folder, progress=False, **kw)
-        qe = foray_embeddings(qp, map_foray=mp, folder=folder, progress=False, **kw)
+        db = foray_embeddings(mp, map_foray=mp, folder=folder, **kw)
+        qe = foray_embeddings(qp, map_foray=mp, folder=folder, **kw)
         recs.append(pair_record(qe, db, qp, mp, baseline_metric(kw['baseline']) if kw.get('baseline') else None))
     return recs
 
@@ -94,7 +95,7 @@ def run_point(p, worlds, out, work, boot, threads):
                       seed=p.seed, cache_dir=str(work/'cache'), threads=threads,
                       cart_width=g.cart_width, cart_resolution=g.cart_resolution)
     wall = time.time() - t0
-    recs = score(pairs, work/'embeddings'/p.name, checkpoint=run, cache_dir=str(work/'cache'))
+    recs = score(pairs, work/'embeddings'/p.name, checkpoint=run, run=EmbedRun(cache_dir=str(work/'cache'), progress=False))
     rec = dict(kind='point', point=asdict(p), train_forays=[f.name for f in train[:p.forays]],
                training_s=training_log(run)[0], images_per_s=training_log(run)[1],
                wall_s=None if s.get('skipped') else wall, load_avg=os.getloadavg() if not s.get('skipped') else None,
@@ -108,7 +109,7 @@ def run_baseline(b, size, world, worlds, out, work, boot):
     name = f"baseline-{b}-{size}px-w{world}"
     if (Path(out)/f"{name}.json").exists(): return
     recs = score(worlds[world][1], work/'embeddings'/f"baselines-{size}px-w{world}", baseline=b,
-                 geometry=size_geometry(size), cache_dir=str(work/'cache'))
+                 geometry=size_geometry(size), run=EmbedRun(cache_dir=str(work/'cache'), progress=False))
     save_record(out, name, dict(kind='baseline', baseline=b, size=size, world=world, recall=summarise(recs, boot),
                                 pairs=recs, protocol=PAPER_PROTOCOL.to_dict()))
     print(f"{name}: Recall@1 {100 * summarise(recs, boot)['all']['estimate']:.1f}", flush=True)

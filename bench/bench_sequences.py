@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import torch
 from scipy.spatial import cKDTree
-from radar_unsup_pr.embed import load_embeddings, embed_foray
+from radar_unsup_pr.embed import load_embeddings, embed_foray, EmbedRun
 from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.metrics import embedding_distances, jsonable, PAPER_PROTOCOL
 from radar_unsup_pr.localise import (sequence_report, sequence_matrices, travel_directions, travelled, Travel,
@@ -95,8 +95,9 @@ def main():
     q, db = (load_embeddings(demo/'embeddings'/a.model/f'{n}.npz') for n in ('query', 'map'))
     run = demo/'runs'/a.model
     with tempfile.TemporaryDirectory() as tmp:
-        turned = embed_foray(half_turned(run, 'cpu'), qf, Path(tmp)/'turned.npz', device='cpu',
-                             cache_dir=a.cache_dir, progress=False, name=f'{run} (turned)', strict=True)
+        turned = embed_foray(half_turned(run, 'cpu'), qf, Path(tmp)/'turned.npz',
+                             EmbedRun(device='cpu', cache_dir=a.cache_dir, progress=False), name=f'{run} (turned)',
+                             strict=True)
     turned = type(q)(turned.emb[np.searchsorted(turned.index, q.index)], q.timestamps, q.xy, q.foray, turned.checkpoint,
                      q.index)
     q_yaw, m_yaw = qf.headings[q.index], mf.headings[db.index]

@@ -10,7 +10,7 @@ EXPERIMENT is an output folder of `rupr_reproduce` (its experiment.json, runs/ a
 import argparse, csv, json, sys
 from pathlib import Path
 from radar_unsup_pr.forays import Foray
-from radar_unsup_pr.embed import embed_foray, load_model
+from radar_unsup_pr.embed import embed_foray, load_model, EmbedRun
 from radar_unsup_pr.reproduce import read_split, read_results
 from bench_ablations import scores      # Recall@1 overall and by direction, and the map's health, as the ablations
 
@@ -27,7 +27,7 @@ def experiment_world(exp:Path, meta:dict) -> Path:
 
 def score(model, geometry, mf:Foray, qf:Foray, cache_dir) -> dict:
     "The scores of map against query, embedding both with `model` as it is (its turns included)."
-    kw = dict(geometry=geometry, cache_dir=cache_dir, progress=False, strict=True)
+    kw = dict(geometry=geometry, run=EmbedRun(cache_dir=cache_dir, progress=False), strict=True)
     return scores(embed_foray(model, qf, **kw), embed_foray(model, mf, **kw), qf, mf)
 
 def main(argv=None):

@@ -14,7 +14,7 @@ from .sensors import SENSORS
 from .cache import ForayCache, ImageGeometry
 from .model import RadarEncoder, load_vgg19_weights
 from .metrics import l2_normalise, MAX_PAIRS
-from .embed import Embeddings, embed_batches, foray_positions
+from .embed import Embeddings, EmbedRun, embed_batches, foray_positions
 from .database import exact_search
 
 # %% auto #0
@@ -361,9 +361,8 @@ def vgg19_descriptors(name:str, cache:ForayCache, keep:np.ndarray, # as in `cach
 def foray_descriptors(name:str,      # a name from `BASELINES`
                       foray,         # a `Foray`
                       geometry:ImageGeometry=ImageGeometry(), # the images' geometry (default: the paper's)
-                      cache_dir:str|Path|None=None, # polar caches
                       weights:str|Path|None=None,   # torchvision VGG-19 weights, for 'vgg19_imagenet'
-                      batch_size:int=64, device=None, progress:bool=True,
+                      run:EmbedRun=EmbedRun(),      # batch size, device, polar caches, progress bars
                       raw_size:int|None=64,          # raw pixels averaged to this side (None: full image)
                       map_foray=None, # VLAD baselines: the map whose codebook describes `foray` (may be it)
                      ) -> Embeddings:
@@ -374,15 +373,16 @@ def foray_descriptors(name:str,      # a name from `BASELINES`
     if vlad_kind and map_foray is None:
         raise RadarError(f"{name} fits its codebook on the map: give the map foray (map_foray=)")
     g = vlad_geometry(foray, geometry) if vlad_kind else geometry
-    cache = ForayCache(foray, g, cache_dir=cache_dir, progress=progress)
+    cache = ForayCache(foray, g, cache_dir=run.cache_dir, progress=run.progress)
     keep = np.flatnonzero(cache.ok)
     if not len(keep): raise RadarError(f"{foray.path}: no decodable scan")
     if vlad_kind:
         mg = vlad_geometry(map_foray, geometry)
-        mc = ForayCache(map_foray, mg, cache_dir=cache_dir, progress=progress)
-        desc = vlad_descriptors(name, cache, keep, map_codebook(name, mc), batch_size)
+        mc = ForayCache(map_foray, mg, cache_dir=run.cache_dir, progress=run.progress)
+        desc = vlad_descriptors(name, cache, keep, map_codebook(name, mc), run.batch_size)
     elif name.startswith('vgg19'):
-        desc = vgg19_descriptors(name, cache, keep, weights, batch_size, device, progress and f'{name} {foray.name}')
-    else: desc = cache_descriptors(name, cache, keep, batch_size, raw_size)
+        desc = vgg19_descriptors(name, cache, keep, weights, run.batch_size, run.device,
+                                 run.progress and f'{name} {foray.name}')
+    else: desc = cache_descriptors(name, cache, keep, run.batch_size, raw_size)
     xy = foray_positions(foray)[keep]
     return Embeddings(desc, cache.timestamps[keep], xy, foray.name, f'baseline:{name}', keep)

@@ -4,7 +4,7 @@
 
 # %% ../nbs/16_database.ipynb #1bb576e2
 from __future__ import annotations
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 import json
 import numpy as np
@@ -14,7 +14,7 @@ from .core import RadarError
 from .radar import RadarScan
 from .cache import ImageGeometry
 from .metrics import embedding_distances, l2_normalise, MAX_PAIRS
-from .embed import Embeddings, embed_foray, embed_scans, load_embeddings, load_model, save_embeddings
+from .embed import Embeddings, EmbedRun, embed_foray, embed_scans, load_embeddings, load_model, save_embeddings
 from .index import index_kind, build_index, load_index
 
 # %% auto #0
@@ -205,13 +205,15 @@ def embed(self:PlaceDatabase, scans) -> np.ndarray: # a `RadarScan`, a list of t
 def from_checkpoint(cls:PlaceDatabase, checkpoint, # a checkpoint path, a run folder, or an encoder
                     foray,                          # the map `Foray`
                     out:str|Path|None=None,         # a folder to save the database in (and reuse its embeddings from)
-                    **kw):  # batch_size, cache_dir, progress, device, geometry (bare encoders), or `PlaceDatabase`'s
+                    run:EmbedRun=EmbedRun(),        # batch size, device, polar caches, progress bars
+                    geometry:ImageGeometry|None=None, # the images of a bare encoder (default: the paper's)
+                    **kw):  # `PlaceDatabase`'s (index, ...), or fields of `run` by name (progress=False)
     "Embed the map `foray` with `checkpoint` (reusing `out/embeddings.npz` when there) and keep the encoder."
-    ekw = {k: kw.pop(k) for k in ('batch_size', 'cache_dir', 'progress') if k in kw}
-    model, geometry, name = load_model(checkpoint, kw.pop('device', None))
-    geometry = geometry if geometry is not None else kw.pop('geometry', None)
+    run = replace(run, **{f.name: kw.pop(f.name) for f in fields(EmbedRun) if f.name in kw})
+    model, mgeom, name = load_model(checkpoint, run.device)
+    geometry = mgeom if mgeom is not None else geometry
     emb_file = None if out is None else Path(out)/'embeddings.npz'
-    e = embed_foray(model, foray, emb_file, geometry=geometry, name=name, **ekw)
+    e = embed_foray(model, foray, emb_file, run, geometry=geometry, name=name)
     db = cls.from_embeddings(e, model=model, geometry=geometry, **kw)
     if out is not None: db.save(out)
     return db

@@ -21,8 +21,8 @@ from .forays import LAYOUT_POSES
 # %% auto #0
 __all__ = ['FEATURES', 'Embeddings', 'check_embeddings', 'save_embeddings', 'load_embeddings', 'load_model', 'scan_images',
            'embed_batches', 'embed_scans', 'foray_positions', 'file_digest', 'model_digest', 'pose_source',
-           'foray_fingerprint', 'embedding_key', 'stale_reason', 'saved_embeddings', 'embed_foray', 'TrunkFeatures',
-           'Whitening', 'fit_whitening', 'whiten_embeddings', 'encoder_features', 'whiten_to_map']
+           'foray_fingerprint', 'embedding_key', 'stale_reason', 'saved_embeddings', 'EmbedRun', 'embed_foray',
+           'TrunkFeatures', 'Whitening', 'fit_whitening', 'whiten_embeddings', 'encoder_features', 'whiten_to_map']
 
 # %% ../nbs/14_embed.ipynb #c0b5dd01
 @dataclass
@@ -250,14 +250,20 @@ def saved_embeddings(out:str|Path|None, # the `.npz` that may hold them
     print(f"{out}: {reason}; computing them anew", file=sys.stderr, flush=True)
     return None
 
+# %% ../nbs/14_embed.ipynb #71d977ea
+@dataclass(frozen=True)
+class EmbedRun:
+    "How an embedding pass runs here (not what it computes): images per forward pass, device, caches, progress bars."
+    batch_size:int=64             # images per forward pass
+    device:str|None=None          # torch device (default: CUDA when present)
+    cache_dir:str|Path|None=None  # where the polar caches live (default: `cache.default_cache_dir()`)
+    progress:bool=True            # progress bars
+
 # %% ../nbs/14_embed.ipynb #3fb829e4
 def embed_foray(checkpoint,                # checkpoint path / run folder, or a model
                 foray,                     # a `Foray`
                 out:str|Path|None=None,    # the `.npz` to write (and to reuse if it is already there)
-                batch_size:int=64,         # images per forward pass
-                device=None,               # torch device (default: CUDA when present)
-                cache_dir:str|Path|None=None, # where the polar caches live (default: `cache.default_cache_dir()`)
-                progress:bool=True,        # progress bars
+                run:EmbedRun=EmbedRun(),   # batch size, device, polar caches, progress bars
                 geometry:ImageGeometry|None=None, # images for a bare model (default: the paper's)
                 name:str|None=None,        # the checkpoint's name recorded in the file (default: its path)
                 strict:bool=False,         # positions are needed: raise the pose reader's error, not NaN
@@ -268,14 +274,14 @@ def embed_foray(checkpoint,                # checkpoint path / run folder, or a 
     e = saved_embeddings(out, key)
     if e is not None: return e
     xy = foray_positions(foray, strict)
-    model, mgeom, mname = load_model(checkpoint, device)
+    model, mgeom, mname = load_model(checkpoint, run.device)
     name = name or mname
-    cache = ForayCache(foray, mgeom or geometry or ImageGeometry(), cache_dir=cache_dir, progress=progress)
+    cache = ForayCache(foray, mgeom or geometry or ImageGeometry(), cache_dir=run.cache_dir, progress=run.progress)
     keep = np.flatnonzero(cache.ok)
     if not len(keep): raise RadarError(f"{foray.path}: no decodable scan to embed")
     device = next(model.parameters()).device
     images = lambda idx: cache.images(keep[idx], device=device)
-    emb = embed_batches(model, images, len(keep), batch_size, device, progress and f"embedding {foray.name}")
+    emb = embed_batches(model, images, len(keep), run.batch_size, device, run.progress and f"embedding {foray.name}")
     e = Embeddings(emb, cache.timestamps[keep], xy[keep], foray.name, name, keep, key)
     if out is not None: save_embeddings(out, e)
     return e

@@ -15,7 +15,7 @@ from .core import (RadarError, cli, run_command, check_out, locked, lock_name, i
 from .forays import Foray, check_same_sensor
 from .cache import ImageGeometry
 from .model import check_device
-from .embed import (Embeddings, embed_foray, load_model, save_embeddings, saved_embeddings,
+from .embed import (Embeddings, EmbedRun, embed_foray, load_model, save_embeddings, saved_embeddings,
                                   embedding_key, model_digest, file_digest)
 from .embed import FEATURES, encoder_features, whiten_to_map
 from .metrics import (place_metrics, recall_at_n, UndefinedRecallWarning, PRCurve, jsonable, numeric_keys,
@@ -119,7 +119,6 @@ def embeddings_file(folder:str|Path|None, foray:Foray, baseline:str|None=None) -
     return Path(folder)/f"{safe}{'' if baseline is None else '.' + baseline}.npz"
 
 # %% ../nbs/19_evaluate.ipynb #2b033afc
-@delegates(foray_descriptors, but=['raw_size'])
 def foray_embeddings(foray:Foray,
                      checkpoint=None,          # a checkpoint, run folder or encoder (or give `baseline`)
                      baseline:str|None=None,   # a name from `baselines.BASELINES`
@@ -127,12 +126,12 @@ def foray_embeddings(foray:Foray,
                      geometry:ImageGeometry|None=None, # images of bare encoders and baselines (default: the paper's)
                      map_foray:Foray|None=None, # the map, whose codebook the VLAD baselines describe with
                      weights=None,             # torchvision VGG-19 weights, for 'vgg19_imagenet'
-                     **kwargs,                 # as `embed.embed_foray`: batch_size, device, cache_dir, progress
+                     run:EmbedRun=EmbedRun(),  # batch size, device, polar caches, progress bars
                     ) -> Embeddings:
     "The embeddings (checkpoint) or descriptors (baseline) of `foray`, read from `folder` while still current."
     if baseline is None and checkpoint is None: raise RadarError("give a checkpoint or a baseline to evaluate")
     f = embeddings_file(folder, foray, baseline)
-    if baseline is None: return embed_foray(checkpoint, foray, f, geometry=geometry, strict=True, **kwargs)
+    if baseline is None: return embed_foray(checkpoint, foray, f, run, geometry=geometry, strict=True)
     geometry = geometry or ImageGeometry()
     tag = f"baseline:{baseline}{':' + file_digest(weights) if weights else ''}"
     if map_foray is not None and fits_on_map(baseline):   # the query's descriptors depend on the map
@@ -140,7 +139,7 @@ def foray_embeddings(foray:Foray,
     key = embedding_key(tag, foray, geometry)
     e = saved_embeddings(f, key)
     if e is not None: return e
-    e = foray_descriptors(baseline, foray, geometry, weights=weights, map_foray=map_foray, **kwargs)
+    e = foray_descriptors(baseline, foray, geometry, weights, run, map_foray=map_foray)
     e.key = key
     if f is not None: save_embeddings(f, e)
     return e
@@ -366,7 +365,8 @@ def turned_embeddings(qp:Foray, mp:Foray,   # the query and the map forays
                      ) -> Embeddings|None:   # None: no sequences, a baseline or whitened embeddings
     "The query's scans turned half a revolution, saved in the embeddings folder's `turned`, for `--seq`."
     if seq is None or ekw.get('baseline') is not None or whiten is not None: return None
-    tk = dict(ekw, checkpoint=half_turned(ekw['checkpoint'], ekw.get('device')), folder=Path(ekw['folder'])/'turned')
+    device = ekw.get('run', EmbedRun()).device
+    tk = dict(ekw, checkpoint=half_turned(ekw['checkpoint'], device), folder=Path(ekw['folder'])/'turned')
     return foray_embeddings(qp, map_foray=mp, **tk)
 
 # %% ../nbs/19_evaluate.ipynb #2e5d31d4
@@ -404,12 +404,12 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
                     how:Evaluation=Evaluation(),    # sequences, figures, the representation scored
                     force:bool=False,               # write into a folder rupr_evaluate did not write
                     **kwargs,                       # `foray_embeddings`: checkpoint or baseline, folder (default
-                   ) -> dict:                       # OUT/embeddings), geometry (of baselines), device...
+                   ) -> dict:                       # OUT/embeddings), geometry (of baselines), run...
     "What `rupr_evaluate` does; raises `RadarError` on bad input, before anything is created."
     seq, match_precision, figures = how.seq, how.match_precision, how.figures
     features, whiten = how.features, how.whiten
-    check_evaluation(protocol.exclude_s, seq, match_precision, kwargs.get('device'), kwargs.get('folder'),
-                     kwargs.get('weights'))
+    device = kwargs.get('run', EmbedRun()).device
+    check_evaluation(protocol.exclude_s, seq, match_precision, device, kwargs.get('folder'), kwargs.get('weights'))
     out = check_eval_out(out, [map, query, kwargs.get('checkpoint'), kwargs.get('folder')], force)
     mp, qp = Foray(map), Foray(query)
     check_same_sensor(mp, qp)   # map and query from one sensor preset
@@ -424,7 +424,7 @@ def evaluate_forays(map:str, query:str, out:str, # foray folders; output folder
     geometry = None if baseline is None else baseline_geometry(checkpoint, kwargs.get('geometry'))
     ekw = dict(kwargs, folder=Path(kwargs.get('folder') or out/'embeddings'), geometry=geometry)
     if features != 'head':                          # the trunk's, never over the head's saved embeddings
-        ekw.update(folder=ekw['folder']/features, checkpoint=encoder_features(checkpoint, features, kwargs.get('device')))
+        ekw.update(folder=ekw['folder']/features, checkpoint=encoder_features(checkpoint, features, device))
     name = (f'baseline {baseline}' if baseline else Path(checkpoint).name) + tag
     new = not out.exists()
     try:
@@ -659,8 +659,8 @@ def rupr_evaluate(map:Param('the map (database) foray folder (or give --data)', 
             if (checkpoint is None) == (baseline is None): raise RadarError('give --checkpoint or --baseline (one)')
             p = flags_protocol(protocol, radius, pos_radius, neg_radius, exclude_s)
             ekw = dict(checkpoint=checkpoint, baseline=baseline, weights=weights,
-                       geometry=flags_geometry(cart_width, cart_resolution), batch_size=batch_size,
-                       device=device, cache_dir=cache_dir, progress=not quiet)
+                       geometry=flags_geometry(cart_width, cart_resolution),
+                       run=EmbedRun(batch_size, device, cache_dir, progress=not quiet))
             if data is not None or map is None or query is None:
                 if features != 'head' or whiten is not None:
                     raise RadarError("--features and --whiten score one --map and --query, not a protocol's pairs")

@@ -17,7 +17,7 @@ from .core import RadarError, cli, run_command, check_out, write_atomic, command
 from .radar import RadarScan
 from .forays import Foray, POSE_SOURCES
 from .cache import ImageGeometry
-from .embed import Embeddings, load_model, scan_images, model_digest
+from .embed import Embeddings, EmbedRun, load_model, scan_images, model_digest
 from .model import quarter_turns
 from .metrics import embedding_distances, l2_normalise, place_metrics, Protocol, PAPER_PROTOCOL, LOOP_CLOSURE_S
 from .database import PlaceDatabase
@@ -795,8 +795,8 @@ def open_map(path:str|Path,           # a saved database folder, or a map foray 
         db.model, db.geometry, _ = load_model(ck, 'cpu')
         return db
     if checkpoint is None: raise RadarError(f"{path}: a map foray must be embedded: give --checkpoint")
-    return PlaceDatabase.from_checkpoint(checkpoint, Foray(path), device='cpu', cache_dir=cache_dir,
-                                         progress=progress, index=index)
+    run = EmbedRun(device='cpu', cache_dir=cache_dir, progress=progress)
+    return PlaceDatabase.from_checkpoint(checkpoint, Foray(path), run=run, index=index)
 
 # %% ../nbs/16a_localise.ipynb #d1f100a2
 def check_map(db:PlaceDatabase, path:Path, # the map and where it came from

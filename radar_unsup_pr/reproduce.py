@@ -13,7 +13,7 @@ from fastcore.script import Param
 from .core import (RadarError, cli, run_command, check_out, locked, remove_ours, write_atomic,
                                  command_errors, is_temp)
 from .forays import Foray, foray_layout
-from .embed import foray_fingerprint
+from .embed import foray_fingerprint, EmbedRun
 from .sampling import VARIANTS
 from .train import train_variant, PROFILES, RUN_FILES, make_config, check_config
 from .metrics import Protocol, PAPER_PROTOCOL
@@ -273,7 +273,7 @@ def score_model_pair(pair:ForayPair, # the query's and the map's embeddings and 
     return s
 
 # %% ../nbs/20_reproduce.ipynb #197c825c
-@delegates(foray_embeddings, but=['folder', 'map_foray', 'batch_size', 'device'])
+@delegates(foray_embeddings, but=['folder', 'map_foray'])
 def evaluate_one(name:str, forays:dict, pairs:list, out:Path, # what; {name: Foray}; [(map, query)], named first
                  protocol:Protocol=PAPER_PROTOCOL, # which pairs count and how
                  fresh:bool=False,                 # a model trained now: its saved embeddings are stale
@@ -575,7 +575,7 @@ def evaluate_models(runs:dict,                     # from `train_variants`
                     ex:Experiment,                 # what is evaluated and how (`cache_dir` in its overrides)
                    ) -> dict:                      # {name: `evaluate_one`'s results}
     "The trained variants (`runs` from `train_variants`) and the baselines, each scored on every pair."
-    results, kw = {}, dict(progress=ex.progress, cache_dir=ex.overrides['cache_dir'])
+    results, kw = {}, dict(run=EmbedRun(cache_dir=ex.overrides['cache_dir'], progress=ex.progress))
     for v, (run, fresh) in runs.items():
         if ex.progress: print(f"== evaluating {v} on {len(pairs)} pairs", flush=True)
         how = Evaluation(ex.seq, figures=v == 'vTR2')      # the figures of vTR2 alone (Fig. 2)

@@ -34,8 +34,9 @@ def world(tmp_path_factory):
     torch.manual_seed(0)
     torch.save(encoder_checkpoint(build_encoder(channel_div=16), ImageGeometry(64, 1.0)), run/'checkpoint.pt')
     from radar_unsup_pr.database import PlaceDatabase
-    PlaceDatabase.from_checkpoint(run/'checkpoint.pt', mp, out=root/'db', cache_dir=root/'cache', progress=False,
-                                  device='cpu')
+    from radar_unsup_pr.embed import EmbedRun
+    PlaceDatabase.from_checkpoint(run/'checkpoint.pt', mp, out=root/'db',
+                                  run=EmbedRun(device='cpu', cache_dir=root/'cache', progress=False))
     return dict(db=root/'db', bags=bags, t0=t0, root=root)
 
 

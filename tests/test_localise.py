@@ -12,6 +12,7 @@ from radar_unsup_pr.forays import Foray
 from radar_unsup_pr.poses import INS_COLUMNS
 from radar_unsup_pr.radar import save_scan
 from radar_unsup_pr.database import PlaceDatabase
+from radar_unsup_pr.embed import EmbedRun
 from radar_unsup_pr.localise import TRACK_COLUMNS
 
 N = 40
@@ -81,7 +82,7 @@ def test_turned_sequences(world, tmp_path):
 
 def test_saved_database_names_its_encoder(world, tmp_path):
     PlaceDatabase.from_checkpoint(world['run']/'checkpoint.pt', Foray(world['map']), out=tmp_path/'db',
-                                  cache_dir=world['cache'], progress=False, device='cpu')
+                                  run=EmbedRun(device='cpu', cache_dir=world['cache'], progress=False))
     r = cli('--map', tmp_path/'db', '--query', world['query'], '--out', tmp_path/'t.csv', '--quiet')
     assert r.returncode == 0, r.stderr
     assert len(read(tmp_path/'t.csv')) == N // 2

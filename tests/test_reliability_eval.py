@@ -127,7 +127,7 @@ def saved(out, name):
 
 # a checkpoint retrained in place, evaluated into the same --out, gives the new numbers
 def test_retrained_checkpoint_in_place_reports_new_numbers(forays, tmp_path):
-    from radar_unsup_pr.embed import embed_foray
+    from radar_unsup_pr.embed import embed_foray, EmbedRun
     ck = write_checkpoint(tmp_path/'run.pt', 0)
     out = tmp_path/'ev'
     assert evaluate(forays['map'].path, forays['query'].path, out, '--checkpoint', ck).returncode == 0
@@ -137,7 +137,7 @@ def test_retrained_checkpoint_in_place_reports_new_numbers(forays, tmp_path):
     assert r.returncode == 0, r.stderr
     assert 'the checkpoint (or baseline) changed' in r.stderr          # the line saying why
     assert not np.array_equal(saved(out, 'map'), old)
-    fresh = embed_foray(ck, forays['map'], device='cpu', cache_dir=tmp_path/'cache', progress=False)
+    fresh = embed_foray(ck, forays['map'], run=EmbedRun(device='cpu', cache_dir=tmp_path/'cache', progress=False))
     np.testing.assert_allclose(saved(out, 'map'), fresh.emb, atol=1e-6)
 
 

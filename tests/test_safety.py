@@ -253,8 +253,9 @@ def test_reproduce_epochs_0_fails_fast(tmp_path):
 def test_localise_other_encoder_than_database(w, tmp_path):
     "A database embedded by one encoder is not localised against with another (a 64 px one here)."
     from radar_unsup_pr.database import PlaceDatabase
-    db = PlaceDatabase.from_checkpoint(w['run'], Foray(w['map']), out=tmp_path/'db', cache_dir=w['cache'],
-                                       progress=False, device='cpu')
+    from radar_unsup_pr.embed import EmbedRun
+    db = PlaceDatabase.from_checkpoint(w['run'], Foray(w['map']), out=tmp_path/'db',
+                                       run=EmbedRun(device='cpu', cache_dir=w['cache'], progress=False))
     other = save_ck(tmp_path/'other'/'checkpoint.pt', ImageGeometry(64, 1.0))
     one_line_error(run('localise', '--map', tmp_path/'db', '--query', w['query'], '--checkpoint', other, '--out',
                        tmp_path/'t.csv', '--cache_dir', w['cache'], '--quiet'), 'localise', 'another encoder')
