@@ -112,7 +112,8 @@ def cosines(run, f32, i8, scans):
 def recall(f32, i8, world, cache):
     out = {}
     for name, f in (('float32', f32), ('int8', i8)):
-        q, m = (embed_foray(f, Foray(Path(world)/n), run=EmbedRun(cache_dir=cache, progress=False)) for n in ('query', 'map'))
+        run = EmbedRun(cache_dir=cache, progress=False)
+        q, m = (embed_foray(f, Foray(Path(world)/n), run=run) for n in ('query', 'map'))
         out[name] = place_summary(q.emb, m.emb, q.xy, m.xy)['recall_at_1']
     return out
 
