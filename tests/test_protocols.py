@@ -84,6 +84,8 @@ def test_reproduce_protocol_flag(tmp_path, monkeypatch):
         seen.append((protocol, train_seeds))
         Path(out).mkdir(parents=True, exist_ok=True)
         (Path(out)/'results.md').write_text('| model |\n')
+        if train_seeds > 1:   # what the command prints after several seeds
+            for f in rp.SEED_FILES[1::2]: (Path(out)/f).write_text(f'{f}\n')
     monkeypatch.setattr(rp, 'reproduce', fake)
     rp.main(['--out', str(tmp_path/'a'), '--quiet'])
     rp.main(['--out', str(tmp_path/'b'), '--protocol', 'radarloc', '--train-seeds', '3', '--quiet'])
