@@ -2,11 +2,12 @@
 
 Compares the dataset SDK's per-call conversion (`testing.sdk_radar_polar_to_cartesian`, as published:
 it rebuilds its grid and converts the whole scan on every call) with `CartesianProjector` (grid built once).
+Then writing: `save_scan`'s PNG encoding (`radar.PNG_FLAGS`) against OpenCV's default, CPU ms and kB a scan.
 """
 import time, sys
 import numpy as np, cv2
 from radar_unsup_pr.core import shared_data
-from radar_unsup_pr.radar import load_scan, polar_to_cartesian, CartesianProjector
+from radar_unsup_pr.radar import load_scan, polar_to_cartesian, CartesianProjector, PNG_FLAGS
 from radar_unsup_pr.testing import sdk_radar_polar_to_cartesian
 
 def rate(fn, n, reps):
@@ -42,9 +43,33 @@ def main():
     print(f"{title:66s} {'scans/s':>10s} {'vs SDK':>8s}")
     for name, r in rows: print(f"{name:66s} {r:10.1f} {r / sdk:7.1f}x")
 
+def png_rows(files):
+    "(encoding, CPU ms to encode a scan, kB a scan) for OpenCV's default PNG and `save_scan`'s; each checked lossless."
+    imgs = [cv2.imread(str(f), cv2.IMREAD_UNCHANGED) for f in files]
+    rows = []
+    for name, flags in [("OpenCV default (level 1, adaptive filter, LZ77)", [cv2.IMWRITE_PNG_COMPRESSION, 1]),
+                        ("save_scan (level 1, SUB filter, Huffman only)", [cv2.IMWRITE_PNG_COMPRESSION, 1, *PNG_FLAGS])]:
+        bufs = [cv2.imencode('.png', im, flags)[1] for im in imgs]
+        for im, b in zip(imgs, bufs):
+            if not np.array_equal(cv2.imdecode(b, cv2.IMREAD_UNCHANGED), im): raise SystemExit(f"{name}: not lossless")
+        t = time.process_time()
+        for _ in range(3):
+            for im in imgs: cv2.imencode('.png', im, flags)
+        rows.append((name, (time.process_time() - t) / 3 / len(imgs) * 1e3, np.mean([len(b) for b in bufs]) / 1e3))
+    return rows
+
+def png_main():
+    data = shared_data()
+    if data is None: return
+    files = sorted((data/'oxford-sample').glob('*/radar/*.png'))
+    print(f"{'PNG writing (real scans, one thread)':52s} {'CPU ms/scan':>12s} {'kB/scan':>9s}")
+    for name, ms, kb in png_rows(files): print(f"{name:52s} {ms:12.1f} {kb:9.0f}")
+
 if __name__ == '__main__':
     default = cv2.getNumThreads()
     for n in (1, default):      # one thread, then OpenCV's default (every core)
         cv2.setNumThreads(n)
         main()
         print()
+    cv2.setNumThreads(1)
+    png_main()

@@ -13,8 +13,8 @@ from .core import RadarError
 from .sensors import SENSORS, Sensor, get_sensor, to_microseconds, read_frame_times
 
 # %% auto #0
-__all__ = ['ENCODER_SIZE', 'RESOLUTION', 'HEADER', 'RadarScan', 'load_scan', 'scan_layout', 'sensors_matching', 'polar_scan_time',
-           'decode_scan_image', 'load_sensor_scan', 'scan_image', 'save_scan', 'polar_to_cartesian',
+__all__ = ['ENCODER_SIZE', 'RESOLUTION', 'HEADER', 'PNG_FLAGS', 'RadarScan', 'load_scan', 'scan_layout', 'sensors_matching',
+           'polar_scan_time', 'decode_scan_image', 'load_sensor_scan', 'scan_image', 'save_scan', 'polar_to_cartesian',
            'CartesianProjector', 'spin']
 
 # %% ../nbs/01_radar.ipynb #a6c8eeaf
@@ -174,17 +174,22 @@ def scan_image(scan:RadarScan, encoder_size:int) -> np.ndarray:
     img[:, HEADER:] = scan.power
     return img
 
+# %% ../nbs/01_radar.ipynb #9fc1057d
+PNG_FLAGS = (cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY,
+             *((cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_SUB) if hasattr(cv2, 'IMWRITE_PNG_FILTER') else ()))
+
+
 # %% ../nbs/01_radar.ipynb #8549c598
 def save_scan(path:str|Path,   # where to write the PNG
               scan:RadarScan,  # the scan to write
               encoder_size:int=ENCODER_SIZE, # encoder ticks per revolution
-              compression:int=1, # PNG compression level, 0-9 (1 is fast and nearly as small)
+              compression:int=1, # zlib level, 0-9 (with Huffman coding alone it changes little)
              ) -> Path:
     "Write `scan` in the dataset's PNG format, so that `load_scan` returns it unchanged."
     path = Path(path)
     _check_scan(path, scan)
     img = scan_image(scan, encoder_size)
-    ok, buf = cv2.imencode('.png', img, [cv2.IMWRITE_PNG_COMPRESSION, compression])
+    ok, buf = cv2.imencode('.png', img, [cv2.IMWRITE_PNG_COMPRESSION, compression, *PNG_FLAGS])
     if not ok: raise RadarError(f"{path}: could not encode the scan as PNG")
     buf.tofile(path)
     return path
