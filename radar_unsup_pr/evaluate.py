@@ -18,8 +18,9 @@ from .model import check_device
 from .embed import (Embeddings, EmbedRun, embed_foray, load_model, save_embeddings, saved_embeddings,
                                   embedding_key, model_digest, file_digest)
 from .embed import FEATURES, encoder_features, whiten_to_map
-from .metrics import (place_metrics, recall_at_n, UndefinedRecallWarning, PRCurve, jsonable, numeric_keys,
+from .metrics import (place_metrics, UndefinedRecallWarning, PRCurve, jsonable, numeric_keys,
                                     save_metrics, load_metrics, Protocol, PAPER_PROTOCOL, LOOP_CLOSURE_S)
+from .protocols import embedding_hits
 from .baselines import BASELINES, baseline_metric, check_baseline, fits_on_map, foray_descriptors
 from .figures import match_images, plot_matrices, plot_pr_curves, plot_recall_at_n, save_figure
 from .localise import (sequence_report, sequence_markdown, score_matrix, plot_sequence_matches,
@@ -247,18 +248,15 @@ def direction_masks(query:'Embeddings', db:'Embeddings', # the query's and the m
 
 # %% ../nbs/19_evaluate.ipynb #69fc5be1
 def recall_by_direction(query, db, query_foray:Foray, map_foray:Foray, # the embeddings and forays of a pair
-                        protocol:Protocol=PAPER_PROTOCOL, metric=None) -> dict: # how scored; a non-Euclidean distance
+                        protocol:Protocol=PAPER_PROTOCOL, metric=None, # how scored; a non-Euclidean distance
+                        hits:np.ndarray|None=None, # each query's hit at Recall@1 already scored (`embedding_hits`)
+                       ) -> dict:
     "Recall@1 of the same-direction and of the reversed queries (NaN for a part with no localisable query)."
+    if hits is None: hits = embedding_hits(query, db, protocol, metric)   # a query's hit is its own row's alone
     out = {}
     for part, m in zip(('same', 'reversed'), direction_masks(query, db, query_foray, map_foray)):
-        if not m.any():
-            out[part], out[f'n_{part}'] = float('nan'), 0
-            continue
-        with warnings.catch_warnings():
-            warnings.simplefilter('ignore')
-            r = recall_at_n(query.emb[m], db.emb, query.xy[m], db.xy, (1,), protocol, metric=metric,
-                            query_t=query.timestamps[m], db_t=db.timestamps)   # for loop closure's exclusion
-        out[part], out[f'n_{part}'] = float(r[1]), int(r.n_queries)
+        h = hits[m][np.isfinite(hits[m])]
+        out[part], out[f'n_{part}'] = float(h.mean()) if len(h) else float('nan'), len(h)
     return out
 
 # %% ../nbs/19_evaluate.ipynb #1cb638f6
@@ -308,7 +306,7 @@ def write_sequence_files(out:str|Path,       # the evaluation folder
 
 # %% ../nbs/19_evaluate.ipynb #87d2f03a
 import csv, json
-from .protocols import SPLITS, protocol_named, dataset_pairs, apply_protocol, scoring, embedding_hits
+from .protocols import SPLITS, protocol_named, dataset_pairs, apply_protocol, scoring
 from .uncertainty import Bootstrap, Interval, bootstrap_recall, bootstrap_pairs, percentile_interval
 from .conditions import foray_conditions
 

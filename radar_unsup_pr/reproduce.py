@@ -269,7 +269,7 @@ def score_model_pair(pair:ForayPair, # the query's and the map's embeddings and 
     protocol = protocol.but(exclude_s=loop_closure_exclusion(mf, qf, protocol.exclude_s))   # the map as query
     s = score_foray_pair(pair, protocol, folder, metric, name, figures)
     sp, p = s['scored']
-    s['res']['recall_at_1_by_direction'] = recall_by_direction(sp.q, sp.db, qf, mf, p, metric)
+    s['res']['recall_at_1_by_direction'] = recall_by_direction(sp.q, sp.db, qf, mf, p, metric, s['hits'])
     return s
 
 # %% ../nbs/20_reproduce.ipynb #197c825c
