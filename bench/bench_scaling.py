@@ -1,7 +1,8 @@
 """The scaling study (the scaling chapter, nbs/13b_scaling): for each point of `scaling.scaling_grid` (training
 forays, image size, variant, world seed, training seed) train with the quick profile's other settings on the first
-n training forays of the world, score it on the world's evaluation pair(s) with the paired bootstrap (Recall@1 of
-all queries, same direction and reversed, each with its 95 % interval, and each query's hit), and write one result
+n training forays of the world, score it on every ordered pair of the world's evaluation forays (12 pairs of the
+default world's 4) with the paired bootstrap over pairs and queries (Recall@1 of all queries, same direction and
+reversed: the median over pairs with its 95 % interval, and each query's hit), and write one result
 file per point atomically into --out; a point whose file exists is skipped, so an interrupted study resumes where it
 stopped. The training-free baselines are scored the same way on the same pairs (flat lines of the figure).
 
@@ -30,11 +31,11 @@ from radar_unsup_pr.simulate import default_configs, WorldShape, plan_world, ren
 BASELINES = ('raw', 'vgg19_random', 'fft_radvlad', 'scan_context', 'radvlad', 'ring_key')
 
 def world_forays(world):
-    "(training foray folders in order, [(map, query) folders]) of a world folder."
+    "(training foray folders in order, [(map, query) folders]: every ordered pair of the split's evaluation forays)."
     world = Path(world)
     s = read_split(world/'split.json', world)
     extra = sorted(p.name for p in world.glob('train-*') if (p/'foray.json').is_file() and p.name not in s.train)
-    return [world/t for t in [*s.train, *extra]], [(world/s.map, world/s.query)]
+    return [world/t for t in [*s.train, *extra]], [(world/m, world/q) for m, q in s.pairs]
 
 def extend_world(world, n_train, workers=1):
     "Render the world's training forays train-NN (its seed, the default settings) up to `n_train`; kept ones stay."
@@ -72,14 +73,12 @@ def summarise(pairs, boot):
     return out
 
 def score(pairs, folder, **kw):
-    "Pair records of a checkpoint or a baseline (`foray_embeddings` arguments) on the pairs."
-    recs = []
-    for m, q in pairs:
-        mp, qp = Foray(m), Foray(q)
-        db = foray_embeddings(mp, map_foray=mp, folder=folder, **kw)
-        qe = foray_embeddings(qp, map_foray=mp, folder=folder, **kw)
-        recs.append(pair_record(qe, db, qp, mp, baseline_metric(kw['baseline']) if kw.get('baseline') else None))
-    return recs
+    "Pair records of a checkpoint or a baseline (`foray_embeddings` arguments) on the pairs, each foray embedded once."
+    forays = {f: Foray(f) for f in dict.fromkeys(f for p in pairs for f in p)}
+    named = forays[pairs[0][0]]       # VLAD: the first pair's map's codebook describes every foray, as rupr_reproduce's
+    embs = {f: foray_embeddings(fo, map_foray=named, folder=folder, **kw) for f, fo in forays.items()}
+    metric = baseline_metric(kw['baseline']) if kw.get('baseline') else None
+    return [pair_record(embs[q], embs[m], forays[q], forays[m], metric) for m, q in pairs]
 
 def training_log(run):
     "(seconds, images per second) of the run's optimiser steps as its metrics.csv's last row logged them."
