@@ -5,16 +5,19 @@
 # %% ../nbs/13b_scaling.ipynb #802ba452
 from __future__ import annotations
 import json
+import numpy as np
 from dataclasses import dataclass, asdict
 from pathlib import Path
 from .core import RadarError, write_atomic
 from .cache import ImageGeometry
 from .sampling import check_variant
 from .train import PROFILES, with_geometry
+from .uncertainty import Bootstrap, Interval, bootstrap_pair_difference, verdict
 
 # %% auto #0
 __all__ = ['ScalingPoint', 'scaling_grid', 'size_geometry', 'save_record', 'read_records', 'interval_text', 'scaling_markdown',
-           'plot_scaling', 'difference_text', 'invariance_markdown']
+           'plot_scaling', 'difference_text', 'record_hits', 'best_baseline', 'learned_margin', 'margin_trend',
+           'margin_markdown', 'invariance_markdown']
 
 # %% ../nbs/13b_scaling.ipynb #c71119a3
 @dataclass(frozen=True)
@@ -143,6 +146,79 @@ def difference_text(d:dict|None) -> str: # an interval dictionary with its 'verd
     if not d: return ''
     p = lambda v: f"{100 * v:+.1f}"
     return f"{p(d['estimate'])} [{p(d['lo'])}, {p(d['hi'])}] {d['verdict']}"
+
+# %% ../nbs/13b_scaling.ipynb #115b737b
+def record_hits(rec:dict,       # a point's or baseline's record (`read_records`)
+                part:str='all', # 'all', 'same' (the map's direction) or 'reversed' queries
+               ) -> dict:       # {(map, query): (n_q,) float hits, NaN where no true place}
+    "Each pair's per-query hits at Recall@1 in a record, for all, same-direction or reversed queries."
+    if part not in ('all', 'same', 'reversed'): raise RadarError(f"unknown part {part!r}: all, same or reversed")
+    out = {}
+    for p in rec['pairs']:
+        h, same = np.array([np.nan if v is None else v for v in p['hits']], float), np.array(p['same'], bool)
+        out[p['map'], p['query']] = h if part == 'all' else h[same] if part == 'same' else h[~same]
+    return out
+
+# %% ../nbs/13b_scaling.ipynb #7dff2a27
+def best_baseline(records:list, # from `read_records`
+                  world:int,    # the world's seed
+                  part:str='all', # the queries it is best on
+                 ) -> dict|None:  # the baseline's record (None: the world has none)
+    "The baseline record of `world` with the highest Recall@1 (median over pairs) on `part` queries."
+    bs = [r for r in records if r['kind'] == 'baseline' and r['world'] == world and r['recall'].get(part)]
+    return max(bs, key=lambda r: r['recall'][part]['estimate'], default=None)
+
+# %% ../nbs/13b_scaling.ipynb #caaa6fd1
+def learned_margin(point:dict, baseline:dict, # records of a point and of a baseline of its world
+                   part:str='all',            # 'all', 'same' or 'reversed' queries
+                   boot:Bootstrap=Bootstrap(), # resamples, level, seed
+                  ) -> Interval|None:          # None: no pair with a localisable query of `part`
+    "The median over the pairs both scored of Recall@1(point) - Recall@1(baseline), paired, with its interval."
+    a, b = record_hits(point, part), record_hits(baseline, part)
+    keys = [k for k in a if k in b and np.isfinite(a[k]).any()]
+    return bootstrap_pair_difference([a[k] for k in keys], [b[k] for k in keys], boot) if keys else None
+
+# %% ../nbs/13b_scaling.ipynb #c6f06549
+def margin_trend(forays, margins, # training forays of the points; their margins (fractions)
+                ) -> dict:        # slope (per doubling), crossing (forays where the line reaches 0, or None)
+    "Least-squares margin = a + b log2(forays): its slope per doubling and where it would cross zero, if ahead."
+    x, y = np.log2(np.asarray(forays, float)), np.asarray(margins, float)
+    if len(x) < 2 or np.ptp(x) == 0: return dict(slope=None, crossing=None)
+    b, a = np.polyfit(x, y, 1)
+    ahead = y[np.argmax(x)] < 0 and b > 0              # below at the largest point, and growing
+    return dict(slope=float(b), crossing=float(2 ** (-a / b)) if ahead else None)
+
+# %% ../nbs/13b_scaling.ipynb #4c1e9903
+def margin_markdown(records:list,   # from `read_records`
+                    part:str='all', # 'all', 'same' or 'reversed' queries
+                    boot:Bootstrap=Bootstrap(), # resamples, level, seed
+                   ) -> str:
+    "Each point's learned margin over its world's best baseline, and each (variant, size, world, seed) line's trend."
+    pts = sorted((r for r in records if r['kind'] == 'point'),
+                 key=lambda r: (r['point']['world'], r['point']['variant'], r['point']['size'], r['point']['seed'],
+                                r['point']['forays']))
+    lines = [f'| model | size | world | seed | forays | Recall@1 ({part}) | best baseline | its Recall@1 | margin (points) |',
+             '|---|---|---|---|---|---|---|---|---|']
+    trends = {}
+    for r in pts:
+        p, b = r['point'], best_baseline(records, r['point']['world'], part)
+        m = None if b is None else learned_margin(r, b, part, boot)
+        if m is not None: trends.setdefault((p['variant'], p['size'], p['world'], p['seed']), []).append((p['forays'], m.estimate))
+        d = None if m is None else dict(m.as_dict(), verdict=verdict(m))
+        lines.append(f"| {p['variant']} | {p['size']} | {p['world']} | {p['seed']} | {p['forays']} | "
+                     f"{interval_text(r['recall'].get(part))} | {b['baseline'] if b else ''} | "
+                     f"{interval_text(b['recall'][part]) if b else ''} | {difference_text(d)} |")
+    lines += ['', '| model | size | world | seed | forays | slope (points per doubling) | margin 0 at (extrapolated) |',
+              '|---|---|---|---|---|---|---|']
+    for (v, s, w, t), fm in trends.items():
+        tr = margin_trend(*zip(*fm))
+        slope = '' if tr['slope'] is None else f"{100 * tr['slope']:+.1f}"
+        cross = '' if tr['crossing'] is None else f"{tr['crossing']:.0f} forays"
+        lines.append(f"| {v} | {s} | {w} | {t} | {min(f for f, _ in fm)}-{max(f for f, _ in fm)} | {slope} | {cross} |")
+    return '\n'.join(lines) + ('\n\nMargin: the median over the pairs of the paired difference in Recall@1 to the '
+                               'best baseline of the world, in points, with its 95 % interval (paired bootstrap over '
+                               'pairs and queries) and verdict; slope and crossing: the least-squares line of the margin '
+                               'against log2(forays), the crossing an extrapolation of it.\n')
 
 # %% ../nbs/13b_scaling.ipynb #a3a499ea
 def invariance_markdown(rec:dict) -> str: # a result file of bench_invariance.py
