@@ -8,7 +8,7 @@ TORCH ?= torch==2.13.0
 # Flags of notebook cells to run besides the plain ones: `cuda` where a GPU is present.
 CUDA_FLAG = $(shell $(BIN)/python -c "import torch; print('cuda' if torch.cuda.is_available() else '')" 2>/dev/null)
 
-.PHONY: demo test test-slow sync nbtest pytest bench research research-seeds docs readme clean
+.PHONY: demo test test-slow sync nbtest pytest bench research research-seeds research-scaling docs readme clean
 
 $(BIN)/.installed: settings.ini setup.py
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -52,8 +52,8 @@ bench: $(BIN)/.installed
 	@for f in $(filter-out $(RESEARCH_BENCH),$(wildcard bench/bench_*.py)); do echo "== $$f"; $(BIN)/python $$f || exit 1; done
 
 ## make research: the world's calibration and the encoder's ablations, rewriting nbs/results/ (hours on a CPU),
-## then research-seeds.
-research: $(BIN)/.installed research-seeds
+## then research-seeds and research-scaling.
+research: $(BIN)/.installed research-seeds research-scaling
 	@for f in $(RESEARCH_BENCH); do echo "== $$f"; $(BIN)/python $$f || exit 1; done
 
 ## make research-seeds: every variant trained on 3 seeds and every baseline, on the default world of each world seed
@@ -67,6 +67,16 @@ research-seeds: $(BIN)/.installed
 	@for w in $(RESEARCH_WORLDS); do echo "== world seed $$w"; \
 	  $(BIN)/rupr_reproduce --profile quick --world-seed $$w --train-seeds $(RESEARCH_TRAIN_SEEDS) --quiet \
 	    --out $(RESEARCH_OUT)/world-seed$$w --publish $(RESEARCH_PUBLISH)$$w $(RESEARCH_ARGS) || exit 1; done
+
+## make research-scaling: the scaling study (the scaling chapter) on the worlds research-seeds made, each extended to
+## 40 training forays: vTR2 and vT on 2 to 40 forays at 64 and 96 px, one thread a point, into nbs/results/scaling
+## (about an hour a world on one core). Resumable: a point whose result file exists is skipped.
+SCALING_SIZES ?= 64,96
+research-scaling: $(BIN)/.installed
+	@for w in $(RESEARCH_WORLDS); do d=$(RESEARCH_OUT)/world-seed$$w/$$([ $$w = 0 ] && echo world || echo world-seed$$w); \
+	  test -f $$d/split.json || { echo "$$d: no world there (make research-seeds generates it)"; exit 1; }; \
+	  $(BIN)/python bench/bench_scaling.py --world $$w:$$d --extend $$w:40 --worlds $$w --sizes $(SCALING_SIZES) \
+	    --out nbs/results/scaling --work $(RESEARCH_OUT)/scaling-w$$w || exit 1; done
 
 ## make docs: the documentation site, offline, in docs/_site (nbdev's processors + nbconvert; no Quarto).
 ## A notebook on which nbdev's exec_show_docs fails is built from its stored show_doc outputs, with a warning.

@@ -4,7 +4,7 @@
 
 # %% ../nbs/13b_scaling.ipynb #802ba452
 from __future__ import annotations
-import json
+import json, re
 import numpy as np
 from dataclasses import dataclass, asdict
 from pathlib import Path
@@ -12,12 +12,12 @@ from .core import RadarError, write_atomic
 from .cache import ImageGeometry
 from .sampling import check_variant
 from .train import PROFILES, with_geometry
-from .uncertainty import Bootstrap, Interval, bootstrap_pair_difference, verdict
+from .uncertainty import Bootstrap, Interval, bootstrap_pairs, bootstrap_pair_difference, verdict
 
 # %% auto #0
-__all__ = ['ScalingPoint', 'scaling_grid', 'size_geometry', 'save_record', 'read_records', 'interval_text', 'scaling_markdown',
-           'plot_scaling', 'difference_text', 'record_hits', 'best_baseline', 'learned_margin', 'margin_trend',
-           'margin_markdown', 'invariance_markdown']
+__all__ = ['ScalingPoint', 'scaling_grid', 'size_geometry', 'record_text', 'save_record', 'read_records', 'interval_text',
+           'scaling_markdown', 'plot_scaling', 'difference_text', 'record_hits', 'part_recall', 'best_baseline',
+           'learned_margin', 'margin_trend', 'margin_markdown', 'invariance_markdown']
 
 # %% ../nbs/13b_scaling.ipynb #c71119a3
 @dataclass(frozen=True)
@@ -57,6 +57,14 @@ def size_geometry(size:int,                 # image width in pixels
     return with_geometry(base, cart_width=size, cart_resolution=base.cart_width * base.cart_resolution / size)
 
 # %% ../nbs/13b_scaling.ipynb #f8d67f31
+def record_text(record:dict) -> str: # JSON-able
+    "`record` as indented JSON with each list of plain values (a pair's hits) on one line: a tenth of the lines."
+    text = re.sub(r'\[\s*([^\[\]{}"]*?)\s*\]', lambda m: '[' + ', '.join(v.strip() for v in m.group(1).split(',')) + ']'
+                  if m.group(1).strip() else '[]', json.dumps(record, indent=1))
+    if json.loads(text) != record: raise RadarError("record_text: the compacted JSON reads back differently")
+    return text
+
+# %% ../nbs/13b_scaling.ipynb #ebe442a9
 def save_record(folder:str|Path, # the study's result folder
                 name:str,        # the point's (or baseline's) name
                 record:dict,     # JSON-able
@@ -64,7 +72,7 @@ def save_record(folder:str|Path, # the study's result folder
     "Write `folder/name.json` atomically."
     path = Path(folder) / f"{name}.json"
     path.parent.mkdir(parents=True, exist_ok=True)
-    return write_atomic(path, lambda tmp: Path(tmp).write_text(json.dumps(record, indent=1)))
+    return write_atomic(path, lambda tmp: Path(tmp).write_text(record_text(record)))
 
 # %% ../nbs/13b_scaling.ipynb #6a31e877
 def read_records(folder:str|Path, # the study's result folder
@@ -154,10 +162,20 @@ def record_hits(rec:dict,       # a point's or baseline's record (`read_records`
     "Each pair's per-query hits at Recall@1 in a record, for all, same-direction or reversed queries."
     if part not in ('all', 'same', 'reversed'): raise RadarError(f"unknown part {part!r}: all, same or reversed")
     out = {}
-    for p in rec['pairs']:
+    for p in rec.get('pairs', ()):                      # an old record without hits has none
         h, same = np.array([np.nan if v is None else v for v in p['hits']], float), np.array(p['same'], bool)
         out[p['map'], p['query']] = h if part == 'all' else h[same] if part == 'same' else h[~same]
     return out
+
+# %% ../nbs/13b_scaling.ipynb #e0bb6ed4
+def part_recall(rec:dict,       # a point's or baseline's record
+                part:str='all', # 'all', 'same' or 'reversed' queries
+                boot:Bootstrap=Bootstrap(), # resamples, level, seed
+               ) -> dict|None:  # an interval dictionary (`Interval.as_dict`); None: no pair has such a query
+    "A record's Recall@1 on `part` queries: the stored one, else the median over the pairs that have such queries."
+    if rec['recall'].get(part): return rec['recall'][part]
+    hs = [h for h in record_hits(rec, part).values() if np.isfinite(h).any()]
+    return bootstrap_pairs(hs, boot).as_dict() if hs else None
 
 # %% ../nbs/13b_scaling.ipynb #7dff2a27
 def best_baseline(records:list, # from `read_records`
@@ -165,8 +183,8 @@ def best_baseline(records:list, # from `read_records`
                   part:str='all', # the queries it is best on
                  ) -> dict|None:  # the baseline's record (None: the world has none)
     "The baseline record of `world` with the highest Recall@1 (median over pairs) on `part` queries."
-    bs = [r for r in records if r['kind'] == 'baseline' and r['world'] == world and r['recall'].get(part)]
-    return max(bs, key=lambda r: r['recall'][part]['estimate'], default=None)
+    bs = [(r, part_recall(r, part)) for r in records if r['kind'] == 'baseline' and r['world'] == world]
+    return max(((r, iv) for r, iv in bs if iv), key=lambda t: t[1]['estimate'], default=(None, None))[0]
 
 # %% ../nbs/13b_scaling.ipynb #caaa6fd1
 def learned_margin(point:dict, baseline:dict, # records of a point and of a baseline of its world
@@ -180,13 +198,15 @@ def learned_margin(point:dict, baseline:dict, # records of a point and of a base
 
 # %% ../nbs/13b_scaling.ipynb #c6f06549
 def margin_trend(forays, margins, # training forays of the points; their margins (fractions)
-                ) -> dict:        # slope (per doubling), crossing (forays where the line reaches 0, or None)
+                 horizon:float=4., # extrapolate at most this factor beyond the largest point (further: inf)
+                ) -> dict:        # slope (per doubling), crossing (forays where the line reaches 0, inf, or None)
     "Least-squares margin = a + b log2(forays): its slope per doubling and where it would cross zero, if ahead."
     x, y = np.log2(np.asarray(forays, float)), np.asarray(margins, float)
     if len(x) < 2 or np.ptp(x) == 0: return dict(slope=None, crossing=None)
     b, a = np.polyfit(x, y, 1)
     ahead = y[np.argmax(x)] < 0 and b > 0              # below at the largest point, and growing
-    return dict(slope=float(b), crossing=float(2 ** (-a / b)) if ahead else None)
+    cross = 2 ** (-a / b) if ahead else None
+    return dict(slope=float(b), crossing=None if cross is None else float(cross) if cross <= horizon * 2 ** x.max() else np.inf)
 
 # %% ../nbs/13b_scaling.ipynb #4c1e9903
 def margin_markdown(records:list,   # from `read_records`
@@ -206,14 +226,15 @@ def margin_markdown(records:list,   # from `read_records`
         if m is not None: trends.setdefault((p['variant'], p['size'], p['world'], p['seed']), []).append((p['forays'], m.estimate))
         d = None if m is None else dict(m.as_dict(), verdict=verdict(m))
         lines.append(f"| {p['variant']} | {p['size']} | {p['world']} | {p['seed']} | {p['forays']} | "
-                     f"{interval_text(r['recall'].get(part))} | {b['baseline'] if b else ''} | "
-                     f"{interval_text(b['recall'][part]) if b else ''} | {difference_text(d)} |")
+                     f"{interval_text(part_recall(r, part, boot))} | {b['baseline'] if b else ''} | "
+                     f"{interval_text(part_recall(b, part, boot)) if b else ''} | {difference_text(d)} |")
     lines += ['', '| model | size | world | seed | forays | slope (points per doubling) | margin 0 at (extrapolated) |',
               '|---|---|---|---|---|---|---|']
     for (v, s, w, t), fm in trends.items():
         tr = margin_trend(*zip(*fm))
         slope = '' if tr['slope'] is None else f"{100 * tr['slope']:+.1f}"
-        cross = '' if tr['crossing'] is None else f"{tr['crossing']:.0f} forays"
+        cross = ('' if tr['crossing'] is None else f"{tr['crossing']:.0f} forays" if np.isfinite(tr['crossing'])
+                 else f"beyond {4 * max(f for f, _ in fm)} forays")
         lines.append(f"| {v} | {s} | {w} | {t} | {min(f for f, _ in fm)}-{max(f for f, _ in fm)} | {slope} | {cross} |")
     return '\n'.join(lines) + ('\n\nMargin: the median over the pairs of the paired difference in Recall@1 to the '
                                'best baseline of the world, in points, with its 95 % interval (paired bootstrap over '
