@@ -15,8 +15,8 @@ from .train import PROFILES, with_geometry
 from .uncertainty import Bootstrap, Interval, bootstrap_pairs, bootstrap_pair_difference, verdict
 
 # %% auto #0
-__all__ = ['ScalingPoint', 'scaling_grid', 'size_geometry', 'record_text', 'save_record', 'read_records', 'interval_text',
-           'scaling_markdown', 'plot_scaling', 'difference_text', 'record_hits', 'part_recall', 'best_baseline',
+__all__ = ['ScalingPoint', 'scaling_grid', 'size_geometry', 'record_text', 'save_record', 'read_records', 'record_hits',
+           'part_recall', 'interval_text', 'scaling_markdown', 'plot_scaling', 'difference_text', 'best_baseline',
            'learned_margin', 'margin_trend', 'margin_markdown', 'invariance_markdown']
 
 # %% ../nbs/13b_scaling.ipynb #c71119a3
@@ -86,6 +86,28 @@ def read_records(folder:str|Path, # the study's result folder
         except ValueError as e: raise RadarError(f"{p}: not a result file ({e})") from None
     return out
 
+# %% ../nbs/13b_scaling.ipynb #115b737b
+def record_hits(rec:dict,       # a point's or baseline's record (`read_records`)
+                part:str='all', # 'all', 'same' (the map's direction) or 'reversed' queries
+               ) -> dict:       # {(map, query): (n_q,) float hits, NaN where no true place}
+    "Each pair's per-query hits at Recall@1 in a record, for all, same-direction or reversed queries."
+    if part not in ('all', 'same', 'reversed'): raise RadarError(f"unknown part {part!r}: all, same or reversed")
+    out = {}
+    for p in rec.get('pairs', ()):                      # an old record without hits has none
+        h, same = np.array([np.nan if v is None else v for v in p['hits']], float), np.array(p['same'], bool)
+        out[p['map'], p['query']] = h if part == 'all' else h[same] if part == 'same' else h[~same]
+    return out
+
+# %% ../nbs/13b_scaling.ipynb #e0bb6ed4
+def part_recall(rec:dict,       # a point's or baseline's record
+                part:str='all', # 'all', 'same' or 'reversed' queries
+                boot:Bootstrap=Bootstrap(), # resamples, level, seed
+               ) -> dict|None:  # an interval dictionary (`Interval.as_dict`); None: no pair has such a query
+    "A record's Recall@1 on `part` queries: the stored one, else the median over the pairs that have such queries."
+    if rec['recall'].get(part): return rec['recall'][part]
+    hs = [h for h in record_hits(rec, part).values() if np.isfinite(h).any()]
+    return bootstrap_pairs(hs, boot).as_dict() if hs else None
+
 # %% ../nbs/13b_scaling.ipynb #41cb2e7e
 def interval_text(iv:dict|None) -> str: # an interval dictionary (`Interval.as_dict`), or None
     "'76.9 [73.8, 79.9]' in percent ('' for none)."
@@ -102,12 +124,12 @@ def scaling_markdown(records:list) -> str: # from `read_records`
     for r in pts:
         p, rc = r['point'], r['recall']
         lines.append(f"| {p['variant']} | {p['size']} | {p['world']} | {p['seed']} | {p['forays']} | "
-                     f"{interval_text(rc['all'])} | {interval_text(rc['same'])} | {interval_text(rc['reversed'])} | "
+                     f"{interval_text(rc['all'])} | {interval_text(rc['same'])} | {interval_text(part_recall(r, 'reversed'))} | "
                      f"{r['steps']} | {r['training_s']:.0f} |")
     for r in sorted((r for r in records if r['kind'] == 'baseline'), key=lambda r: (r['baseline'], r['size'], r['world'])):
         rc = r['recall']
         lines.append(f"| {r['baseline']} | {r['size']} | {r['world']} | | | {interval_text(rc['all'])} | "
-                     f"{interval_text(rc['same'])} | {interval_text(rc['reversed'])} | | |")
+                     f"{interval_text(rc['same'])} | {interval_text(part_recall(r, 'reversed'))} | | |")
     return '\n'.join(lines) + ('\n\nRecall@1 in % (the median over the evaluation pairs), 95 % interval of the '
                                'bootstrap over pairs and queries; training: seconds of the run\'s optimiser steps as its metrics.csv logged '
                                'them, on the machine as loaded then (`load_avg` in the point\'s file): steps compare '
@@ -154,28 +176,6 @@ def difference_text(d:dict|None) -> str: # an interval dictionary with its 'verd
     if not d: return ''
     p = lambda v: f"{100 * v:+.1f}"
     return f"{p(d['estimate'])} [{p(d['lo'])}, {p(d['hi'])}] {d['verdict']}"
-
-# %% ../nbs/13b_scaling.ipynb #115b737b
-def record_hits(rec:dict,       # a point's or baseline's record (`read_records`)
-                part:str='all', # 'all', 'same' (the map's direction) or 'reversed' queries
-               ) -> dict:       # {(map, query): (n_q,) float hits, NaN where no true place}
-    "Each pair's per-query hits at Recall@1 in a record, for all, same-direction or reversed queries."
-    if part not in ('all', 'same', 'reversed'): raise RadarError(f"unknown part {part!r}: all, same or reversed")
-    out = {}
-    for p in rec.get('pairs', ()):                      # an old record without hits has none
-        h, same = np.array([np.nan if v is None else v for v in p['hits']], float), np.array(p['same'], bool)
-        out[p['map'], p['query']] = h if part == 'all' else h[same] if part == 'same' else h[~same]
-    return out
-
-# %% ../nbs/13b_scaling.ipynb #e0bb6ed4
-def part_recall(rec:dict,       # a point's or baseline's record
-                part:str='all', # 'all', 'same' or 'reversed' queries
-                boot:Bootstrap=Bootstrap(), # resamples, level, seed
-               ) -> dict|None:  # an interval dictionary (`Interval.as_dict`); None: no pair has such a query
-    "A record's Recall@1 on `part` queries: the stored one, else the median over the pairs that have such queries."
-    if rec['recall'].get(part): return rec['recall'][part]
-    hs = [h for h in record_hits(rec, part).values() if np.isfinite(h).any()]
-    return bootstrap_pairs(hs, boot).as_dict() if hs else None
 
 # %% ../nbs/13b_scaling.ipynb #7dff2a27
 def best_baseline(records:list, # from `read_records`
