@@ -200,12 +200,13 @@ def learned_margin(point:dict, baseline:dict, # records of a point and of a base
 def margin_trend(forays, margins, # training forays of the points; their margins (fractions)
                  horizon:float=4., # extrapolate at most this factor beyond the largest point (further: inf)
                 ) -> dict:        # slope (per doubling), crossing (forays where the line reaches 0, inf, or None)
-    "Least-squares margin = a + b log2(forays): its slope per doubling and where it would cross zero, if ahead."
+    "Least-squares margin = a + b log2(forays): its slope per doubling and where, beyond the data, it would cross zero."
     x, y = np.log2(np.asarray(forays, float)), np.asarray(margins, float)
     if len(x) < 2 or np.ptp(x) == 0: return dict(slope=None, crossing=None)
     b, a = np.polyfit(x, y, 1)
     ahead = y[np.argmax(x)] < 0 and b > 0              # below at the largest point, and growing
     cross = 2 ** (-a / b) if ahead else None
+    if cross is not None and cross <= 2 ** x.max(): cross = None   # a line that crosses inside the data fits it badly
     return dict(slope=float(b), crossing=None if cross is None else float(cross) if cross <= horizon * 2 ** x.max() else np.inf)
 
 # %% ../nbs/13b_scaling.ipynb #4c1e9903
