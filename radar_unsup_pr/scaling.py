@@ -220,9 +220,9 @@ def margin_markdown(records:list,   # from `read_records`
                                 r['point']['forays']))
     lines = [f'| model | size | world | seed | forays | Recall@1 ({part}) | best baseline | its Recall@1 | margin (points) |',
              '|---|---|---|---|---|---|---|---|---|']
-    trends = {}
+    trends, best = {}, {w: best_baseline(records, w, part) for w in {r['point']['world'] for r in pts}}  # once a world
     for r in pts:
-        p, b = r['point'], best_baseline(records, r['point']['world'], part)
+        p, b = r['point'], best[r['point']['world']]
         m = None if b is None else learned_margin(r, b, part, boot)
         if m is not None: trends.setdefault((p['variant'], p['size'], p['world'], p['seed']), []).append((p['forays'], m.estimate))
         d = None if m is None else dict(m.as_dict(), verdict=verdict(m))
