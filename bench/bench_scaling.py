@@ -6,8 +6,9 @@ reversed: the median over pairs with its 95 % interval, and each query's hit), a
 file per point atomically into --out; a point whose file exists is skipped, so an interrupted study resumes where it
 stopped. The training-free baselines are scored the same way on the same pairs (flat lines of the figure).
 
-A world is a folder with split.json (its map and query) and its training forays; forays `train-NN` beyond the
-split's (the same world's later forays, see --extend) are used in name order after the split's own.
+A world is a folder with split.json (its map and query) and its training forays, in the split's order: a point of n
+forays trains on the first n. --extend grows a default world to more training forays first (`simulate.extend_world`:
+a larger world's drives, the same evaluation forays), as `rupr_reproduce --profile long` does.
 
     python bench/bench_scaling.py --world 0:runs/demo/world --out nbs/results/scaling --work /tmp/scaling
     python bench/bench_scaling.py --world 0:W --extend 0:40   # render W's forays train-NN up to 40 first
@@ -26,7 +27,7 @@ from radar_unsup_pr.metrics import PAPER_PROTOCOL
 from radar_unsup_pr.uncertainty import Bootstrap, bootstrap_pairs
 from radar_unsup_pr.baselines import baseline_metric
 from radar_unsup_pr.reproduce import read_split
-from radar_unsup_pr.simulate import default_configs, WorldShape, plan_world, render_forays, make_world, DEFAULT_KM, TRAIN_LENGTH
+from radar_unsup_pr.simulate import default_configs, WorldShape, extend_world
 
 BASELINES = ('raw', 'vgg19_random', 'fft_radvlad', 'scan_context', 'radvlad', 'ring_key')
 
@@ -34,26 +35,14 @@ def world_forays(world):
     "(training foray folders in order, [(map, query) folders]: every ordered pair of the split's evaluation forays)."
     world = Path(world)
     s = read_split(world/'split.json', world)
-    extra = sorted(p.name for p in world.glob('train-*') if (p/'foray.json').is_file() and p.name not in s.train)
-    return [world/t for t in [*s.train, *extra]], [(world/m, world/q) for m, q in s.pairs]
+    return [world/t for t in s.train], [(world/m, world/q) for m, q in s.pairs]
 
-def extend_world(world, n_train, workers=1):
-    "Render the world's training forays train-NN (its seed, the default settings) up to `n_train`; kept ones stay."
-    world = Path(world)
-    meta = json.loads((world/'world.json').read_text())
-    wc, sc, dc = default_configs(DEFAULT_KM)
-    town = make_world(wc, meta['seed'])
-    shape = WorldShape(n_train + 2, meta['seed'], meta.get('train_length', TRAIN_LENGTH), 2)
-    plans = plan_world(town, shape, sc, dc)[:n_train]
-    for p in plans[:3]:                              # the world's own forays are the same plans: checked
-        t = world/p.name/'radar.timestamps'
-        if t.is_file() and not np.array_equal(np.loadtxt(t, ndmin=2)[:, 0].astype(np.int64), p.scan_us):
-            raise SystemExit(f"{t}: not the scans of this world's {p.name}; not extending it")
-    for p in plans:
-        if (world/p.name/'foray.json').is_file(): continue
-        t0 = time.time()
-        render_forays(world, town, [p], sc, dc, workers, progress=False)
-        print(f"rendered {p.name}: {len(p.scan_us)} scans in {time.time() - t0:.0f} s", flush=True)
+def grow_world(world, n_train, workers=1):
+    "The world's training forays grown to `n_train` (`simulate.extend_world`: the drives it has are checked, kept)."
+    meta = json.loads((Path(world)/'world.json').read_text())
+    shape = WorldShape(meta['forays'], meta['seed'], meta['train_length'], meta['tests'], n_train)
+    for f in extend_world(world, shape, *default_configs(meta['world']['km']), workers=workers, progress=False):
+        print(f"rendered {Path(f).name}", flush=True)
 
 def pair_record(q, db, qp, mp, metric=None):
     "One pair scored by the paper's protocol: each query's hit (None: no true place) and direction."
@@ -64,12 +53,13 @@ def pair_record(q, db, qp, mp, metric=None):
                 same=[bool(v) for v in same])
 
 def summarise(pairs, boot):
-    "Recall@1 of all, same-direction and reversed queries: the median over pairs with its interval."
+    "Recall@1 of all, same-direction and reversed queries: the median over the pairs that have such queries."
     out = {}
     for part, pick in (('all', lambda s: np.ones_like(s)), ('same', lambda s: s), ('reversed', lambda s: ~s)):
         hs = [np.array([np.nan if v is None else v for v in p['hits']], float)[pick(np.array(p['same']))]
               for p in pairs]
-        out[part] = bootstrap_pairs(hs, boot).as_dict() if all(np.isfinite(h).any() for h in hs) else None
+        hs = [h for h in hs if np.isfinite(h).any()]          # a pair driven one way has no queries of the other
+        out[part] = bootstrap_pairs(hs, boot).as_dict() if hs else None
     return out
 
 def score(pairs, folder, **kw):
@@ -129,7 +119,7 @@ if __name__ == '__main__':
     dirs = {int(s): Path(d) for s, d in (w.split(':', 1) for w in a.world)}
     for e in a.extend:
         s, n = (int(v) for v in e.split(':'))
-        extend_world(dirs[s], n)
+        grow_world(dirs[s], n)
     worlds, work, boot = {s: world_forays(d) for s, d in dirs.items()}, Path(a.work), Bootstrap()
     for s in worlds:
         if s not in ints(a.worlds): continue

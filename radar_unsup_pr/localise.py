@@ -6,7 +6,7 @@
 from __future__ import annotations
 import csv, math, sys, time, warnings
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 import numpy as np
 import torch
@@ -23,16 +23,17 @@ from .metrics import embedding_distances, l2_normalise, place_metrics, Protocol,
 from .database import PlaceDatabase
 from .index import index_kind, build_index
 from .bags import bag_sensor, read_bag
+from .protocols import embedding_hits
 
 # %% auto #0
 __all__ = ['SPEEDS', 'METRE_SCALES', 'CANDIDATES', 'TRACK_COLUMNS', 'path_offsets', 'sequence_scores', 'best_path',
            'score_matrix', 'toy_traverse', 'plot_sequence_matches', 'path_length', 'travelled', 'metre_rows',
            'along_map', 'map_step', 'Travel', 'metre_sequence_scores', 'metre_score_matrix', 'HalfTurned',
            'half_turned', 'travel_directions', 'nearest_places', 'place_summary', 'sequence_matrices',
-           'sequence_report', 'sequence_markdown', 'Fix', 'check_input', 'approximate_index', 'Localiser', 'unit64',
-           'reach_spans', 'localise_foray', 'write_track', 'is_track', 'check_track_out', 'plot_track', 'localise_bag',
-           'open_map', 'check_map', 'check_frames', 'check_settings', 'LocaliseJob', 'job_localiser', 'localise',
-           'print_fix', 'rupr_localise', 'main']
+           'sequence_report', 'sequence_markdown', 'sequence_hits', 'Fix', 'check_input', 'approximate_index',
+           'Localiser', 'unit64', 'reach_spans', 'localise_foray', 'write_track', 'is_track', 'check_track_out',
+           'plot_track', 'localise_bag', 'open_map', 'check_map', 'check_frames', 'check_settings', 'LocaliseJob',
+           'job_localiser', 'localise', 'print_fix', 'rupr_localise', 'main']
 
 # %% ../nbs/16a_localise.ipynb #840fe7c4
 SPEEDS = tuple(float(v) for v in np.round(2 ** np.linspace(-1, 1, 9), 4))  # map places per query scan
@@ -421,6 +422,17 @@ def sequence_markdown(rep:dict,      # from `sequence_report` (or its JSON)
         cells = [f(rep[kind][p]) for p in parts for kind, _ in kinds]
         lines.append(f'| {name} | ' + ' | '.join(cells) + ' |')
     return (f'## {title}\n\n' if title else '') + '\n'.join(lines) + '\n'
+
+# %% ../nbs/16a_localise.ipynb #4d684dff
+def sequence_hits(query:Embeddings, db:Embeddings, # the scans scored, in time order (`protocols.apply_protocol`'s)
+                  seq_len:int,                     # K
+                  protocol:Protocol=PAPER_PROTOCOL, # the scoring protocol (its `radius`, `exclude_s`)
+                  metric=None,                     # a non-Euclidean distance
+                 ) -> np.ndarray:                  # (n_q,) 1 hit, 0 miss, NaN without a true place
+    "Each query's hit at Recall@1 when matched as the last scan of a sequence of `seq_len` scans (`score_matrix`)."
+    S = score_matrix(query.emb, db.emb, seq_len, SPEEDS, metric=metric)
+    rows = replace(query, emb=np.arange(len(query), dtype=np.float32)[:, None])
+    return embedding_hits(rows, replace(db, emb=np.zeros((len(db), 1), np.float32)), protocol, _lookup(S))
 
 # %% ../nbs/16a_localise.ipynb #cd71e14c
 @dataclass

@@ -21,15 +21,16 @@ from .baselines import baseline_metric, check_baseline, default_baselines
 from .evaluate import (foray_embeddings, evaluate_embeddings, add_sequence_results, make_out,
                                      check_positions, recall_by_direction, loop_closure_exclusion,
                                      write_sequence_files)
-from .localise import sequence_markdown
+from .localise import sequence_markdown, sequence_hits
 from .figures import write_bar_charts
 from .simulate import (is_simulated, DEFAULT_FORAYS, DEFAULT_KM, TRAIN_LENGTH, default_configs,
-                                     world_settings, simulate_world, default_tests, WorldShape)
+                                     world_settings, simulate_world, default_tests, WorldShape,
+                                     extend_world, world_grows)
 
 # %% auto #0
-__all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'LANES', 'SPREAD', 'PAPER', 'PAPER_F_SCORES', 'COMPARED', 'HITS',
-           'SEED_FILES', 'CLAIM_FIELDS', 'PUBLISHED', 'PUBLISH_MARK', 'Split', 'check_split', 'read_split',
-           'read_manifest', 'write_manifest', 'check_experiment_out', 'world_folder', 'default_settings',
+__all__ = ['MANIFEST', 'OUTPUTS', 'PROFILE_TRAIN_FORAYS', 'COLUMNS', 'DIRECTIONS', 'LANES', 'SPREAD', 'PAPER', 'PAPER_F_SCORES',
+           'COMPARED', 'HITS', 'SEED_FILES', 'CLAIM_FIELDS', 'PUBLISHED', 'PUBLISH_MARK', 'Split', 'check_split',
+           'read_split', 'read_manifest', 'write_manifest', 'check_experiment_out', 'world_folder', 'default_settings',
            'world_is_there', 'world_leftovers', 'default_world', 'training_key', 'stale_run', 'train_variants',
            'pair_folder', 'score_model_pair', 'evaluate_one', 'pair_columns', 'result_row', 'results_rows', 'pct',
            'results_markdown', 'recall_markdown', 'write_results', 'read_results', 'sequence_row',
@@ -39,7 +40,7 @@ __all__ = ['MANIFEST', 'OUTPUTS', 'COLUMNS', 'DIRECTIONS', 'LANES', 'SPREAD', 'P
            'write_rows_csv', 'write_pair_results', 'seed_summary', 'seeds_markdown', 'train_more_seeds',
            'write_experiment_results', 'write_seed_results', 'seed_folders', 'read_seed_hits', 'seed_rows', 'seed_over',
            'seed_results_markdown', 'claim_rows', 'read_claims', 'seed_results', 'publish_results', 'reproduce',
-           'run_experiment', 'rupr_reproduce', 'main']
+           'run_seconds', 'run_experiment', 'rupr_reproduce', 'main']
 
 # %% ../nbs/20_reproduce.ipynb #9fe10dde
 @dataclass
@@ -164,9 +165,9 @@ def world_is_there(folder:Path,      # where the world would be
         meta = json.loads((folder/'world.json').read_text())
     except (RadarError, OSError, json.JSONDecodeError): return False
     want = default_settings(shape, km, **sensor)
-    differ = [k for k, v in want.items() if meta.get(k) != v]
+    differ = [k for k in dict.fromkeys([*want, 'train']) if meta.get(k) != want.get(k)]
     if not differ: return True
-    print(f"{folder}: a different world is there (different {', '.join(differ)}); generating anew")
+    if differ != ['train']: print(f"{folder}: a different world is there (different {', '.join(differ)}); generating anew")
     return False
 
 # %% ../nbs/20_reproduce.ipynb #a52524d1
@@ -187,17 +188,24 @@ def default_world(folder:str|Path,     # where the world lives (created)
                   owned:bool=False,    # rupr_reproduce wrote the world there (it may replace it)
                   **sensor,            # `SensorConfig` overrides (e.g. bins=...) for small test worlds
                  ) -> Path:            # the world's folder, with its split.json
-    "The default synthetic world in `folder`: reused when complete, else generated (never over others' files)."
+    "The default synthetic world in `folder`: reused when complete, grown when it has fewer training drives, else generated (never over others' files)."
     folder = Path(folder)
     if world_is_there(folder, shape, km, **sensor): return folder
+    wc, sc, dc = default_configs(km, **sensor)
+    if owned and not world_grows(folder, shape, wc, sc, dc):      # the same world with fewer training drives
+        if progress: print(f"{folder}: rendering the training forays it lacks ({shape.check().train} in all)", flush=True)
+        extend_world(folder, shape, wc, sc, dc, progress=progress)
+        return folder
     left = world_leftovers(folder, owned)
     if left: raise RadarError(f"{folder}: holds files that are not a world rupr_reproduce wrote ({', '.join(left[:5])}"
                               f"{', ...' if len(left) > 5 else ''}); move them away or choose another --out")
     if progress: print(f"generating the default world into {folder} ({shape.forays} forays, a {km} km route, "
                        f"seed {shape.seed})", flush=True)
-    wc, sc, dc = default_configs(km, **sensor)
     simulate_world(folder, shape, world_cfg=wc, sensor=sc, drive_cfg=dc, force=folder.exists(), progress=progress)
     return folder
+
+# %% ../nbs/20_reproduce.ipynb #142c590a
+PROFILE_TRAIN_FORAYS = {'long': 40}   # training forays of the default world a profile is meant for (others: its own)
 
 # %% ../nbs/20_reproduce.ipynb #24cc234a
 def training_key(train_forays:list) -> str: # the training foray folders
@@ -289,6 +297,10 @@ def evaluate_one(name:str, forays:dict, pairs:list, out:Path, # what; {name: For
     scored = [score_model_pair(ForayPair(embs[q], embs[m], forays[q], forays[m]), protocol,
                                pair_folder(out, name, (m, q), pairs[0]), metric, name, figures and k == 0)
               for k, (m, q) in enumerate(pairs)]
+    if seq:                                       # every pair's sequences, query by query (the claims' intervals)
+        for s in scored:
+            sp, p = s['scored']
+            s['seq_hits'] = sequence_hits(sp.q, sp.db, seq, p, metric)
     res, (sp, p) = scored[0]['res'], scored[0].pop('scored')   # the named pair: its query and map
     for s in scored[1:]: s.pop('scored')
     if seq:
@@ -538,7 +550,7 @@ def experiment_data(data, split, out:Path, world:dict|None=None, progress:bool=T
     "The data folder (the default world, generated into `world_folder(out, seed)`, when `data` is None) and its split."
     if data is None:
         world = dict(world or {})          # `WorldShape`'s fields, then km and `SensorConfig` overrides
-        shape = WorldShape(**{k: world.pop(k) for k in ('forays', 'seed', 'train_length', 'tests') if k in world})
+        shape = WorldShape(**{k: world.pop(k) for k in ('forays', 'seed', 'train_length', 'tests', 'train') if k in world})
         folder = world_folder(out, shape.seed)
         m = manifest or dict(written=[], foreign=[])
         owned = not folder.exists() or (folder.name in m['written'] and folder.name not in m['foreign'])
@@ -599,9 +611,14 @@ HITS = 'hits.npz'   # a model's per-query hits and labels on every pair: out/eva
 # %% ../nbs/20_reproduce.ipynb #a039d25c
 def pair_hits(p:dict,          # one entry of `evaluate_one`'s 'over_pairs' (or of `load_hits`)
               same:bool=False, # only the queries driven the map's way (the others NaN)
+              seq:bool=False,  # the hits of sequences (`localise.sequence_hits`) instead of single scans
+              reversed:bool=False, # only the queries driven against the map (the others NaN)
              ) -> np.ndarray:  # (n_q,) 1 hit, 0 miss, NaN left out
-    "A pair's per-query hits at Recall@1, all queries or those driven the map's way."
-    return np.where(p['conds']['direction'] == 'same', p['hits'], np.nan) if same else p['hits']
+    "A pair's per-query hits at Recall@1, of single scans or sequences, all queries or those of one direction."
+    if seq and 'seq_hits' not in p: raise RadarError(f"{p['query']} against {p['map']}: no sequences were scored")
+    h = p['seq_hits'] if seq else p['hits']
+    if same or reversed: return np.where(p['conds']['direction'] == ('same' if same else 'reversed'), h, np.nan)
+    return h
 
 # %% ../nbs/20_reproduce.ipynb #69fc08b5
 def write_npz(path:Path, arrays:dict) -> Path: # the file; {name: array} (no objects)
@@ -619,12 +636,14 @@ def write_npz(path:Path, arrays:dict) -> Path: # the file; {name: array} (no obj
 def save_hits(path:Path,   # where (`out/eval/<model>/hits.npz`)
               pairs:list,  # `evaluate_one`'s 'over_pairs': map, query, hits, conds of each pair
              ) -> Path:
-    "Every pair's per-query hits at Recall@1 and their labels (direction, lane, gap) in one .npz."
+    "Every pair's per-query hits at Recall@1 (of sequences too, where scored) and their labels in one .npz."
     start = np.cumsum([0] + [len(p['hits']) for p in pairs])
+    seq = ({'seq_hits': np.concatenate([p['seq_hits'] for p in pairs]).astype(np.float32)}
+           if all('seq_hits' in p for p in pairs) else {})                # sequences, where scored
     conds = {f'cond_{k}': np.concatenate([p['conds'][k] for p in pairs]) for k in pairs[0]['conds']}
     return write_npz(path, dict(map=np.array([p['map'] for p in pairs]), query=np.array([p['query'] for p in pairs]),
                                 start=start, hits=np.concatenate([p['hits'] for p in pairs]).astype(np.float32),
-                                **conds))
+                                **conds, **seq))
 
 # %% ../nbs/20_reproduce.ipynb #34b15650
 def load_hits(path:str|Path) -> list: # [dict(map, query, hits, conds)], as `evaluate_one`'s 'over_pairs'
@@ -634,8 +653,10 @@ def load_hits(path:str|Path) -> list: # [dict(map, query, hits, conds)], as `eva
     try:
         with np.load(path, allow_pickle=False) as z: d = {k: z[k] for k in z.files}
         s, keys = d['start'], [k for k in d if k.startswith('cond_')]
+        seq = lambda a, b: {'seq_hits': d['seq_hits'][a:b].astype(np.float64)} if 'seq_hits' in d else {}
         return [dict(map=str(m), query=str(q), hits=d['hits'][a:b].astype(np.float64),
-                     conds={k[5:]: d[k][a:b] for k in keys}) for m, q, a, b in zip(d['map'], d['query'], s[:-1], s[1:])]
+                     conds={k[5:]: d[k][a:b] for k in keys}, **seq(a, b))
+                for m, q, a, b in zip(d['map'], d['query'], s[:-1], s[1:])]
     except (OSError, ValueError, KeyError, zipfile.BadZipFile) as e:
         raise RadarError(f"{path}: not a hits file of rupr_reproduce ({e})") from None
 
@@ -647,9 +668,10 @@ def write_hits(out:Path, results:dict) -> list: # the experiment folder; from `e
 # %% ../nbs/20_reproduce.ipynb #d3af5736
 def model_hits(results:dict, # from `evaluate_models`
                same:bool=False, # only the queries driven the map's way (the others NaN)
+               seq:bool=False,  # the hits of sequences instead of single scans
               ) -> dict:     # {model: [(n_q,) hits of each pair]} (one pair: its hits)
     "Each model's per-query hits at Recall@1, pair by pair, for the paired differences of the claims."
-    hits = {n: [pair_hits(p, same) for p in r['over_pairs']] for n, r in results.items()}
+    hits = {n: [pair_hits(p, same, seq) for p in r['over_pairs']] for n, r in results.items()}
     return {n: h if len(h) > 1 else h[0] for n, h in hits.items()}
 
 # %% ../nbs/20_reproduce.ipynb #716ddd14
@@ -665,14 +687,18 @@ def write_rows_csv(path:Path, rows:list, # the file; dicts with the same keys
 def write_pair_results(out:Path, results:dict, # the experiment folder; from `evaluate_models`
                        baselines=(),           # which of them are baselines (their claims)
                        boot:Bootstrap=Bootstrap()) -> list: # the files written
-    "pairs.csv and pairs.md (every model on every pair), claims.md (the paper's claims by paired intervals)."
+    "pairs.csv and pairs.md (every model on every pair), claims.md (the paper's claims by paired intervals; of sequences too)."
     rows = pair_rows(results, boot)
     write_atomic(out/'pairs.csv', lambda tmp: write_rows_csv(tmp, rows))
     write_atomic(out/'pairs.md', lambda tmp: tmp.write_text(table_markdown(rows)))
     n = len(next(iter(results.values()))['over_pairs'])
     over = 'pairs' if n > 1 else 'queries'
-    md = ''.join(claims_markdown(claim_intervals(model_hits(results, same), list(baselines), boot), what, over)
-                 for same, what in ((False, 'Recall@1'), (True, 'Recall@1 same direction')))
+    parts = [(False, False, 'Recall@1'), (True, False, 'Recall@1 same direction')]
+    k = next(iter(results.values())).get('sequence', {}).get('seq_len')
+    if k and all('seq_hits' in p for r in results.values() for p in r['over_pairs']):
+        parts.append((False, True, f'Recall@1 of sequences of {k}'))
+    md = ''.join(claims_markdown(claim_intervals(model_hits(results, same, seq), list(baselines), boot), what, over)
+                 for same, seq, what in parts)
     write_atomic(out/'claims.md', lambda tmp: tmp.write_text(md))
     return [out/'pairs.csv', out/'pairs.md', out/'claims.md']
 
@@ -890,7 +916,7 @@ def publish_results(out:str|Path,  # a finished experiment folder (its experimen
 # %% ../nbs/20_reproduce.ipynb #c9d1c7a6
 def reproduce(data:str|Path|None=None,   # a folder of forays (None: the default synthetic world)
               split:str|Path|None=None,  # split file (default: DATA/split.json)
-              profile:str='quick',       # 'quick' (CPU-sized) or 'paper'
+              profile:str='quick',       # 'quick' (CPU-sized), 'long' (quick on 40 drives) or 'paper'
               out:str|Path='runs/reproduce', # the experiment folder
               variants=tuple(VARIANTS),  # which variants to train
               baselines=default_baselines(), # which baselines to evaluate
@@ -905,6 +931,7 @@ def reproduce(data:str|Path|None=None,   # a folder of forays (None: the default
              ) -> list:                  # the results rows
     "Train the variants, evaluate them and the baselines on every map/query pair, and write the paper's outputs."
     t0 = time.time()
+    if data is None and profile in PROFILE_TRAIN_FORAYS: world = {'train': PROFILE_TRAIN_FORAYS[profile], **(world or {})}
     baselines = check_experiment(profile, variants, baselines, weights, **overrides)
     out = Path(out)
     m = check_experiment_out(out, force)
@@ -916,6 +943,14 @@ def reproduce(data:str|Path|None=None,   # a folder of forays (None: the default
     with locked(make_out(out), 'rupr_reproduce'):
         write_manifest(out, m, *OUTPUTS)
         return run_experiment(out, m, ex, t0)
+
+# %% ../nbs/20_reproduce.ipynb #310beb4a
+def run_seconds(run:Path) -> float|None: # a run folder of `rupr_train`
+    "The seconds a run's optimiser steps took, as the last row of its metrics.csv logged them (None: no such log)."
+    try:
+        with open(Path(run)/'metrics.csv', newline='') as f: rows = list(csv.DictReader(f))
+        return round(float(rows[-1]['elapsed_s']), 1)
+    except (OSError, IndexError, KeyError, ValueError): return None
 
 # %% ../nbs/20_reproduce.ipynb #1bedaf45
 def run_experiment(out:Path, m:dict, # the checked, locked experiment folder; its manifest
@@ -945,7 +980,8 @@ def run_experiment(out:Path, m:dict, # the checked, locked experiment folder; it
                       baselines=ex.baselines, **({'world_seed': meta.get('seed')} if meta else {}),
                       overrides=ex.overrides, **({'seq': ex.seq} if ex.seq else {}), pairs=len(s.pairs),
                       **({'train_seeds': ex.train_seeds} if ex.train_seeds > 1 else {}),
-                      seconds=round(time.time() - t0, 1), phase_seconds={k: round(v, 1) for k, v in phases.items()})
+                      seconds=round(time.time() - t0, 1), phase_seconds={k: round(v, 1) for k, v in phases.items()},
+                      training_seconds={v: run_seconds(r) for v, (r, _) in runs.items()})   # as each run logged it
     (out/'experiment.json').write_text(json.dumps(experiment, indent=1))
     if ex.train_seeds > 1: seed_results(out)         # from the hits and experiment.json just written
     return rows
@@ -966,6 +1002,8 @@ def rupr_reproduce(data:str=None,    # folder of forays (default: the built-in w
                    world_km:float=DEFAULT_KM, # route length of the synthetic world (km)
                    world_seed:int=0,          # the synthetic world's seed: another town of the same kind (OUT/world-seed<S>)
                    world_tests:int=None,      # evaluation forays of the synthetic world (default 4: 12 ordered pairs)
+                   world_train:int=None,      # training forays of the synthetic world (default: 40 for --profile long,
+                                              # else the world's own); more are drives of a larger world, same tests
                    quiet:bool=False,          # no progress bars
                    protocol:Param(f"score under a published protocol: {', '.join(PROTOCOLS)} (default paper)",
                                   str)=None,
@@ -979,7 +1017,8 @@ def rupr_reproduce(data:str=None,    # folder of forays (default: the built-in w
     with command_errors('rupr_reproduce'):
         reproduce(data, split, profile, out, tuple(variants), tuple(baselines), weights,
                   world=dict(forays=world_forays, km=world_km, seed=world_seed,
-                             **({'tests': world_tests} if world_tests else {})), progress=not quiet, seed=seed,
+                             **({'tests': world_tests} if world_tests else {}),
+                             **({'train': world_train} if world_train else {})), progress=not quiet, seed=seed,
                   seq=seq, force=force, protocol=flags_protocol(protocol), train_seeds=train_seeds, **over)
         if publish: print(f"published {len(publish_results(out, publish))} tables and figures to {publish}")
     out = Path(out)

@@ -13,11 +13,14 @@ from .cache import ImageGeometry
 from .sampling import check_variant
 from .train import PROFILES, with_geometry
 from .uncertainty import Bootstrap, Interval, bootstrap_pairs, bootstrap_pair_difference, verdict
+from .reproduce import load_hits, pair_hits, read_results, save_hits, HITS
 
 # %% auto #0
-__all__ = ['ScalingPoint', 'scaling_grid', 'size_geometry', 'record_text', 'save_record', 'read_records', 'record_hits',
-           'part_recall', 'interval_text', 'scaling_markdown', 'plot_scaling', 'difference_text', 'best_baseline',
-           'learned_margin', 'margin_trend', 'margin_markdown', 'invariance_markdown']
+__all__ = ['TARGET_MARGIN', 'OPTION_PARTS', 'ScalingPoint', 'scaling_grid', 'size_geometry', 'record_text', 'save_record',
+           'read_records', 'record_hits', 'part_recall', 'interval_text', 'scaling_markdown', 'plot_scaling',
+           'difference_text', 'best_baseline', 'learned_margin', 'margin_trend', 'margin_markdown',
+           'invariance_markdown', 'experiment_hits', 'target_row', 'target_rows', 'target_name', 'targets_markdown',
+           'experiment_models', 'profile_markdown', 'options_markdown']
 
 # %% ../nbs/13b_scaling.ipynb #c71119a3
 @dataclass(frozen=True)
@@ -260,3 +263,111 @@ def invariance_markdown(rec:dict) -> str: # a result file of bench_invariance.py
     return '\n'.join(lines) + (f"\n\nRecall@1 in % with its 95 % interval (bootstrap over the {rec['query']} queries "
                                f"against {rec['map']}) and, by lateral offset, the number of reversed queries in the bin; "
                                f"differences in points, paired bootstrap on the same queries.\n")
+
+# %% ../nbs/13b_scaling.ipynb #d017efdb
+TARGET_MARGIN = 0.05   # how far the long profile's vTR2 is to be above every baseline (Recall@1, a fraction)
+
+# %% ../nbs/13b_scaling.ipynb #922d758a
+def experiment_hits(folder:str|Path,   # a finished experiment (or its published folder)
+                    model:str,         # a variant or baseline it scored
+                    part:str='all',    # 'all', 'same' or 'reversed' queries
+                    seq:bool=False,    # the hits of sequences (scored by `rupr_reproduce --seq`)
+                   ) -> list:          # [(n_q,) hits of each pair], NaN where left out
+    "One model's per-query hits at Recall@1, pair by pair, read from the experiment's hits file."
+    if part not in ('all', 'same', 'reversed'): raise RadarError(f"part must be all, same or reversed, got {part!r}")
+    return [pair_hits(p, part == 'same', seq, part == 'reversed') for p in load_hits(Path(folder)/'eval'/model/HITS)]
+
+# %% ../nbs/13b_scaling.ipynb #2d074b80
+def target_row(folder:str|Path, model:str, baseline:str, # the experiment; the two models compared
+               part:str='all', seq:bool=False,           # which queries; sequences or single scans
+               margin:float|None=TARGET_MARGIN,          # above by this much (None: at least as high)
+               boot:Bootstrap=Bootstrap()) -> dict:      # resamples, level, seed
+    "Recall@1(model) - Recall@1(baseline) on the pairs both scored, its interval, whether the target is met, the headroom."
+    a, b = experiment_hits(folder, model, part, seq), experiment_hits(folder, baseline, part, seq)
+    keep = [k for k in range(len(a)) if np.isfinite(a[k]).any() and np.isfinite(b[k]).any()]
+    if not keep: raise RadarError(f"{folder}: no pair with {part} queries that both {model} and {baseline} scored")
+    iv = bootstrap_pair_difference([a[k] for k in keep], [b[k] for k in keep], boot)
+    met = (iv.estimate >= margin and iv.lo > 0) if margin is not None else (iv.estimate >= 0 and verdict(iv) != 'fails')
+    room = 1 - float(np.median([np.nanmean(b[k]) for k in keep]))    # how far above the baseline a model can be
+    return dict(model=model, baseline=baseline, part=part, seq=seq, margin=margin, pairs=len(keep),
+                difference=dict(iv.as_dict(), verdict=verdict(iv)), met=bool(met), headroom=room)
+
+# %% ../nbs/13b_scaling.ipynb #9c0af769
+def target_rows(folder:str|Path,          # a finished experiment (or its published folder)
+                model:str='vTR2',         # the learned model judged
+                margin:float=TARGET_MARGIN, # how far above every baseline
+                boot:Bootstrap=Bootstrap(),
+               ) -> list:                 # `target_row`s
+    "Every target of the learning issue on one experiment, in the order README reads them."
+    bases = [r['model'] for r in read_results(Path(folder)/'results.csv') if r['kind'] == 'baseline']
+    seq = all('seq_hits' in p for m in (model, *bases) for p in load_hits(Path(folder)/'eval'/m/HITS))
+    rows = [target_row(folder, model, b, 'all', s, margin, boot) for s in ((False, True) if seq else (False,))
+            for b in bases]
+    if 'fft_radvlad' in bases: rows.append(target_row(folder, model, 'fft_radvlad', 'reversed', False, None, boot))
+    return rows
+
+# %% ../nbs/13b_scaling.ipynb #a9894668
+def target_name(r:dict) -> str: # a `target_row`
+    "The target a row belongs to, in words."
+    if r['margin'] is None: return f"{r['model']} {r['part']} at least {r['baseline']}"
+    return f"{r['model']} {100 * r['margin']:g} points above every baseline" + (', sequences' if r['seq'] else '')
+
+# %% ../nbs/13b_scaling.ipynb #feb3dcfb
+def targets_markdown(by_world:dict) -> str: # {world seed: `target_rows`}
+    "The targets as a Markdown table: each difference with its interval and verdict, per world; then which are met."
+    worlds, first = list(by_world), next(iter(by_world.values()))
+    lines = ['| target | against | ' + ' | '.join(f'world {w}' for w in worlds) + ' |', '|---|---|' + '---|' * len(worlds)]
+    def cell(r):
+        if r['met']: return difference_text(r['difference'])
+        room = (f"; the baseline leaves {100 * r['headroom']:.1f}" if r['margin'] is not None and r['headroom'] < r['margin']
+                else '')
+        return difference_text(r['difference']) + f" (missed{room})"    # a margin the baseline leaves no room for
+    for k, r in enumerate(first):
+        lines.append(f"| {target_name(r)} | {r['baseline']} | " + ' | '.join(cell(by_world[w][k]) for w in worlds) + ' |')
+    names = list(dict.fromkeys(target_name(r) for r in first))
+    for n in names:
+        met = [w for w in worlds if all(r['met'] for r in by_world[w] if target_name(r) == n)]
+        lines.append(f"| **{n}** | | " + ' | '.join('**met**' if w in met else '**missed**' for w in worlds) + ' |')
+    return '\n'.join(lines) + ('\n\nPoints of Recall@1, the median over pairs of the paired difference with its 95 % '
+                               'interval (pairs, then queries, resampled). "The baseline leaves x": the baseline\'s median '
+                               'Recall@1 is within x points of 100 %, less than the margin asked for.\n')
+
+# %% ../nbs/13b_scaling.ipynb #3c7aeafe
+def experiment_models(folder:str|Path) -> list: # a finished experiment (or its published folder)
+    "The models of an experiment's results table, in its order."
+    return [r['model'] for r in read_results(Path(folder)/'results.csv')]
+
+# %% ../nbs/13b_scaling.ipynb #70bc803a
+def profile_markdown(by_world:dict,             # {world seed: a finished experiment's folder}
+                     boot:Bootstrap=Bootstrap()) -> str:
+    "Each model's Recall@1 per world: all queries, sequences (where scored) and reversed queries, with intervals."
+    cols = [(w, part, seq) for part, seq in (('all', False), ('all', True), ('reversed', False)) for w in by_world]
+    has_seq = {w: all('seq_hits' in p for p in load_hits(Path(f)/'eval'/experiment_models(f)[0]/HITS))
+               for w, f in by_world.items()}
+    cols = [c for c in cols if not c[2] or has_seq[c[0]]]
+    name = lambda w, part, seq: f"world {w}" + (', sequences' if seq else '') + (', reversed' if part == 'reversed' else '')
+    def cell(f, m, part, seq):
+        hs = [h for h in experiment_hits(f, m, part, seq) if np.isfinite(h).any()]
+        return interval_text(bootstrap_pairs(hs, boot).as_dict()) if hs else ''
+    lines = ['| model | ' + ' | '.join(name(*c) for c in cols) + ' |', '|---|' + '---|' * len(cols)]
+    for m in experiment_models(next(iter(by_world.values()))):
+        lines.append(f'| {m} | ' + ' | '.join(cell(by_world[w], m, part, seq) for w, part, seq in cols) + ' |')
+    return '\n'.join(lines) + '\n\nRecall@1 in %, the median over pairs with its 95 % interval (pairs, then queries, resampled).\n'
+
+# %% ../nbs/13b_scaling.ipynb #bca9589b
+OPTION_PARTS = ('all', 'same', 'reversed', 'reversed, other lane')   # the columns of `options_markdown`
+
+# %% ../nbs/13b_scaling.ipynb #8abf8236
+def options_markdown(rec:dict) -> str: # a result file of bench_options.py
+    "Each model's effective rank, Recall@1 by part and its paired difference to the reference, as a Markdown table."
+    ref = rec['reference']
+    head = ('| model | eff. rank | ' + ' | '.join(f'Recall@1 {p}' for p in OPTION_PARTS) +
+            f' | all - {ref} | reversed - {ref} |')
+    lines = [head, '|---|---|' + '---|' * (len(OPTION_PARTS) + 2)]
+    for name, m in rec['models'].items():
+        rank = f"{m['effective_rank']:.1f} of {m['dim']}" if 'effective_rank' in m else ''
+        diff = ['' if name == ref else difference_text(m['difference'].get(p)) for p in ('all', 'reversed')]
+        lines.append(f"| {name} | {rank} | " + ' | '.join(interval_text(m['recall'].get(p)) for p in OPTION_PARTS)
+                     + ' | ' + ' | '.join(diff) + ' |')
+    return '\n'.join(lines) + (f"\n\nRecall@1 in %, the median over {rec['pairs']} pairs with its 95 % interval; "
+                               f"differences in points, paired (pairs, then queries, resampled).\n")

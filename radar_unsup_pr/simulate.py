@@ -14,6 +14,7 @@ from .core import (RadarError, cli, run_command, remove_ours, write_atomic, comm
                                  check_name, check_out)
 from .sensors import get_sensor
 from .radar import save_scan
+from .forays import read_timestamps
 from .poses import INS_COLUMNS, ODOMETRY_COLUMNS, read_ins, compose_se2, read_odometry
 from .world import WorldConfig, World, make_world, world_along, foray_world
 from .fmcw import SensorConfig, render_scan, sensor_effects, image_sensor
@@ -25,7 +26,7 @@ __all__ = ['ORIGIN_NE', 'T0_US', 'DEFAULT_FORAYS', 'DEFAULT_TESTS', 'DEFAULT_KM'
            'render_foray_scan', 'finish_foray', 'default_tests', 'query_turn', 'is_turning', 'WorldShape', 'plan_foray',
            'plan_world', 'plan_poses', 'render_forays', 'is_simulated', 'world_settings', 'simulate_world',
            'default_configs', 'simulate_along', 'preset_geometry', 'record_preset', 'fit_to_image', 'rupr_simulate',
-           'main']
+           'main', 'world_grows', 'extend_world']
 
 # %% ../nbs/08_simulate.ipynb #0b6d1a69
 def _odometry_trajectory(path):
@@ -221,18 +222,23 @@ class WorldShape:
     seed:int=0                      # the world's seed
     train_length:float=TRAIN_LENGTH # the fraction of the route each training foray drives
     tests:int|None=None             # evaluation forays, >= 2 (None: `default_tests(forays)`)
+    train:int|None=None             # training forays, >= forays-tests (None: those; more: a larger world's drives)
 
 # %% ../nbs/08_simulate.ipynb #8dfdf300
 @patch
-def check(self:WorldShape) -> WorldShape: # with its `tests` decided
-    "The shape with its evaluation forays decided; refused unless it leaves training, map and query forays."
+def check(self:WorldShape) -> WorldShape: # with its `tests` and `train` decided
+    "The shape with its evaluation and training forays decided; refused unless it leaves training, map and query forays."
     if self.forays < 3: raise RadarError(f"need at least 3 forays (training, map and query), got {self.forays}")
     tests = default_tests(self.forays) if self.tests is None else self.tests
     if not 2 <= tests < self.forays:
         raise RadarError(f"need 2 or more evaluation forays and at least one training foray: {tests} of {self.forays}")
     if not 0 < self.train_length <= 1:
         raise RadarError(f"the training length must be in (0, 1], got {self.train_length}")
-    return replace(self, tests=tests)
+    own = self.forays - tests
+    if self.train is not None and self.train < own:
+        raise RadarError(f"{self.train} training forays: a world of {self.forays} forays has {own} of its own; "
+                         "choose fewer forays")
+    return replace(self, tests=tests, train=own if self.train is None else self.train)
 
 # %% ../nbs/08_simulate.ipynb #77a98ada
 def plan_foray(world:World,          # the town
@@ -268,6 +274,10 @@ def plan_world(world:World,       # the town (with its route)
     for k in range(shape.forays):
         plans.append(plan_foray(world, k, t0, shape, sensor, drive_cfg))
         t0 += int((plans[-1].traj.duration + 3600) * 1e6)        # forays an hour apart
+    own = shape.forays - shape.tests
+    if shape.train > own:             # more drives: a larger world's training forays, the same evaluation forays
+        more = plan_world(world, WorldShape(shape.train + 2, shape.seed, shape.train_length, 2), sensor, drive_cfg)
+        plans = plans[:own] + more[own:shape.train] + plans[own:]
     return plans
 
 # %% ../nbs/08_simulate.ipynb #dd6ea660
@@ -379,6 +389,7 @@ def world_settings(shape:WorldShape,     # the world's forays and seed
     "The settings of a simulated world as its `world.json` records them (what decides whether a world can be reused)."
     shape = shape.check()
     d = dict(seed=shape.seed, forays=shape.forays, tests=shape.tests, train_length=shape.train_length,
+             **({'train': shape.train} if shape.train > shape.forays - shape.tests else {}),   # only when more
              world=asdict(world_cfg), sensor=asdict(sensor), drive=asdict(drive_cfg))
     return json.loads(json.dumps(d, default=_jsonable))
 
@@ -571,3 +582,38 @@ def main(argv:list|None=None): # the arguments (default: the command line's; `--
 # %% ../nbs/08_simulate.ipynb #46ea3e36
 #| eval: false
 if __name__ == '__main__' and 'IPython' not in sys.modules: main()   # `python -m radar_unsup_pr.simulate`, not in a notebook
+
+# %% ../nbs/08_simulate.ipynb #9a9022d3
+def world_grows(out:str|Path,     # a folder
+                shape:WorldShape, # the shape asked for
+                world_cfg:WorldConfig|None=None, sensor:SensorConfig|None=None, drive_cfg:DriveConfig|None=None,
+               ) -> list:         # the settings that differ (none: `out` holds this world, or it with fewer drives)
+    "What keeps the world in `out` from growing into the world of these settings (['world.json'] when there is none)."
+    try: meta = json.loads((Path(out)/'world.json').read_text())
+    except (OSError, json.JSONDecodeError): return ['world.json']
+    want, shape = world_settings(shape, *_configs(world_cfg, sensor, drive_cfg)), shape.check()
+    differ = [k for k in want if k != 'train' and meta.get(k) != want[k]]
+    return differ or (['train'] if meta.get('train', meta.get('forays', 0) - meta.get('tests', 0)) > shape.train else [])
+
+# %% ../nbs/08_simulate.ipynb #5de69594
+def extend_world(out:str|Path,       # a world `simulate_world` wrote
+                 shape:WorldShape,   # the shape it is to have: the same but for more training forays
+                 world_cfg:WorldConfig|None=None, sensor:SensorConfig|None=None, drive_cfg:DriveConfig|None=None,
+                 workers:int=0,      # processes (0: every core)
+                 progress:bool=True, # progress bar
+                ) -> list:           # the foray folders rendered now
+    "Render the training forays `shape` adds to the world in `out`, then rewrite its `world.json` and `split.json`."
+    world_cfg, sensor, drive_cfg = _configs(world_cfg, sensor, drive_cfg)
+    out, shape = Path(out), shape.check()
+    differ = world_grows(out, shape, world_cfg, sensor, drive_cfg)
+    if differ: raise RadarError(f"{out}: not this world with fewer training forays (different {', '.join(differ)})")
+    world = make_world(world_cfg, shape.seed)
+    plans = plan_world(world, shape, sensor, drive_cfg)
+    for p in plans:                           # the drives it has are the plan's, scan for scan
+        t = out/p.name/'radar.timestamps'
+        if (out/p.name/'foray.json').is_file() and not np.array_equal(read_timestamps(t), p.scan_us):
+            raise RadarError(f"{t}: not the scans of this world's {p.name}; not extending it")
+    todo = [p for p in plans if not (out/p.name/'foray.json').is_file()]
+    done = render_forays(out, world, todo, sensor, drive_cfg, workers, progress=progress)
+    _write_world_files(out, plans, shape, world, sensor, drive_cfg)   # last: names them
+    return done

@@ -5,7 +5,7 @@
 # %% ../nbs/13_train.ipynb #eedbb2d7
 from __future__ import annotations
 import json, math, os, sys, time
-from dataclasses import dataclass, asdict, field, fields
+from dataclasses import dataclass, asdict, field, fields, replace
 from pathlib import Path
 import numpy as np
 import torch
@@ -62,6 +62,7 @@ PROFILES = {
     'quick': Profile('quick', epochs=2, geometry=ImageGeometry(64, 2.0), channel_div=4, bn=True,
                      input_norm='data'),
 }
+PROFILES['long'] = replace(PROFILES['quick'], name='long')   # its world: `reproduce.PROFILE_TRAIN_FORAYS`
 
 # %% ../nbs/13_train.ipynb #f0491d73
 @dataclass

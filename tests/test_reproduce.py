@@ -69,13 +69,25 @@ def test_world_seed_flag_reaches_the_world(tmp_path, monkeypatch):
     monkeypatch.setattr(rp, 'reproduce', fake)
     rp.main(['--out', str(tmp_path/'a'), '--world-seed', '3', '--quiet'])
     rp.main(['--out', str(tmp_path/'b'), '--world-forays', '5', '--world-km', '0.4', '--quiet'])
-    assert seen == [dict(forays=DEFAULT_FORAYS, km=DEFAULT_KM, seed=3), dict(forays=5, km=0.4, seed=0)]
+    rp.main(['--out', str(tmp_path/'c'), '--world-train', '12', '--quiet'])
+    assert seen == [dict(forays=DEFAULT_FORAYS, km=DEFAULT_KM, seed=3), dict(forays=5, km=0.4, seed=0),
+                    dict(forays=DEFAULT_FORAYS, km=DEFAULT_KM, seed=0, train=12)]
+
+def test_long_profile_grows_the_default_world(tmp_path, monkeypatch):
+    "`--profile long` asks for the default world with 40 training forays unless the world's training forays are given."
+    import radar_unsup_pr.reproduce as rp
+    seen = []
+    monkeypatch.setattr(rp, 'run_experiment', lambda out, m, ex, t0: seen.append(ex.world) or [])
+    rp.reproduce(profile='long', out=tmp_path/'a', progress=False)
+    rp.reproduce(profile='long', out=tmp_path/'b', world=dict(seed=1, train=12), progress=False)
+    rp.reproduce(profile='quick', out=tmp_path/'c', world=dict(seed=1), progress=False)
+    assert seen == [dict(train=rp.PROFILE_TRAIN_FORAYS['long']), dict(seed=1, train=12), dict(seed=1)]
 
 def test_help_names_the_world_flags():
     r = run('--help')
     assert r.returncode == 0
     text = ' '.join(r.stdout.split())
-    for flag in ('--world_seed', '--world_forays', '--world_km'): assert flag in text, flag
+    for flag in ('--world_seed', '--world_forays', '--world_km', '--world_train'): assert flag in text, flag
     assert 'another town of the same kind' in text
 
 def test_several_evaluation_forays(tmp_path):
