@@ -87,7 +87,7 @@ def run_point(p, worlds, out, work, boot, threads):
     recs = score(pairs, work/'embeddings'/p.name, checkpoint=run, run=EmbedRun(cache_dir=str(work/'cache'), progress=False))
     rec = dict(kind='point', point=asdict(p), train_forays=[f.name for f in train[:p.forays]],
                training_s=training_log(run)[0], images_per_s=training_log(run)[1],
-               wall_s=None if s.get('skipped') else wall, load_avg=os.getloadavg() if not s.get('skipped') else None,
+               wall_s=None if s.get('skipped') else wall, load_avg=list(os.getloadavg()) if not s.get('skipped') else None,
                steps=s['global_step'], recall=summarise(recs, boot), pairs=recs, protocol=PAPER_PROTOCOL.to_dict())
     save_record(out, p.name, rec)
     print(f"{p.name}: Recall@1 {100 * rec['recall']['all']['estimate']:.1f} "
