@@ -19,8 +19,8 @@ from .reproduce import load_hits, pair_hits, read_results, save_hits, HITS
 __all__ = ['TARGET_MARGIN', 'OPTION_PARTS', 'ScalingPoint', 'scaling_grid', 'size_geometry', 'record_text', 'save_record',
            'read_records', 'record_hits', 'part_recall', 'interval_text', 'scaling_markdown', 'plot_scaling',
            'difference_text', 'best_baseline', 'learned_margin', 'margin_trend', 'margin_markdown',
-           'invariance_markdown', 'experiment_hits', 'target_row', 'target_rows', 'target_name', 'targets_markdown',
-           'experiment_models', 'profile_markdown', 'options_markdown']
+           'invariance_markdown', 'experiment_hits', 'target_row', 'scored_sequences', 'target_rows', 'target_name',
+           'targets_markdown', 'experiment_models', 'profile_markdown', 'options_markdown']
 
 # %% ../nbs/13b_scaling.ipynb #c71119a3
 @dataclass(frozen=True)
@@ -292,6 +292,13 @@ def target_row(folder:str|Path, model:str, baseline:str, # the experiment; the t
     return dict(model=model, baseline=baseline, part=part, seq=seq, margin=margin, pairs=len(keep),
                 difference=dict(iv.as_dict(), verdict=verdict(iv)), met=bool(met), headroom=room)
 
+# %% ../nbs/13b_scaling.ipynb #87760244
+def scored_sequences(folder:str|Path, # a finished experiment (or its published folder)
+                     models,          # the models asked about
+                    ) -> bool:        # whether every pair of each has the hits of sequences
+    "Whether the experiment scored sequences (`rupr_reproduce --seq`) for these models on every pair."
+    return all('seq_hits' in p for m in models for p in load_hits(Path(folder)/'eval'/m/HITS))
+
 # %% ../nbs/13b_scaling.ipynb #9c0af769
 def target_rows(folder:str|Path,          # a finished experiment (or its published folder)
                 model:str='vTR2',         # the learned model judged
@@ -300,7 +307,7 @@ def target_rows(folder:str|Path,          # a finished experiment (or its publis
                ) -> list:                 # `target_row`s
     "Every target of the learning issue on one experiment, in the order README reads them."
     bases = [r['model'] for r in read_results(Path(folder)/'results.csv') if r['kind'] == 'baseline']
-    seq = all('seq_hits' in p for m in (model, *bases) for p in load_hits(Path(folder)/'eval'/m/HITS))
+    seq = scored_sequences(folder, (model, *bases))
     rows = [target_row(folder, model, b, 'all', s, margin, boot) for s in ((False, True) if seq else (False,))
             for b in bases]
     if 'fft_radvlad' in bases: rows.append(target_row(folder, model, 'fft_radvlad', 'reversed', False, None, boot))
@@ -342,8 +349,7 @@ def profile_markdown(by_world:dict,             # {world seed: a finished experi
                      boot:Bootstrap=Bootstrap()) -> str:
     "Each model's Recall@1 per world: all queries, sequences (where scored) and reversed queries, with intervals."
     cols = [(w, part, seq) for part, seq in (('all', False), ('all', True), ('reversed', False)) for w in by_world]
-    has_seq = {w: all('seq_hits' in p for p in load_hits(Path(f)/'eval'/experiment_models(f)[0]/HITS))
-               for w, f in by_world.items()}
+    has_seq = {w: scored_sequences(f, experiment_models(f)[:1]) for w, f in by_world.items()}
     cols = [c for c in cols if not c[2] or has_seq[c[0]]]
     name = lambda w, part, seq: f"world {w}" + (', sequences' if seq else '') + (', reversed' if part == 'reversed' else '')
     def cell(f, m, part, seq):
